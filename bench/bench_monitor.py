@@ -33,7 +33,7 @@ FPS = 25.0
 READER = """
 import sys, time
 sys.path.insert(0, sys.argv[2])
-from console.monitor.sessions import scan_sessions
+from console.live.session_rows import scan_sessions
 end = time.monotonic() + float(sys.argv[3])
 reads = 0
 while time.monotonic() < end:
@@ -55,7 +55,7 @@ class FakeClock:
 def measure(seconds: float) -> dict[str, float]:
     import sim
     from console.config import ExperimentConfig
-    from console.monitor.link import SessionLink
+    from console.live.link import SessionLink
     from console.protocol import ExperimentProtocol
 
     config = ExperimentConfig().with_overrides({"protocol.trial_seconds": seconds + 10.0})

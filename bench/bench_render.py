@@ -60,10 +60,9 @@ import drawille
 import numpy as np
 import psutil
 
-from console.components.arena_view import frame_strips
-from console.components.camera_cells import CellFrame, CellPacker
-from console.components.first_person_view import CellStrips
-from console.components.scene import (
+from console.display import DisplayConfig
+from console.render.camera_cells import CellFrame, CellPacker
+from console.render.scene import (
     BODY_LENGTH_M,
     BODY_WIDTH_M,
     ArenaGeometry,
@@ -72,7 +71,8 @@ from console.components.scene import (
     SceneStyle,
     Viewport,
 )
-from console.display import DisplayConfig
+from console.tui.widgets.arena_view import frame_strips
+from console.tui.widgets.first_person_view import CellStrips
 from sim.types import Events, RobotState, Sensors, Snapshot
 
 HUD_COLS, FOOTER_ROWS = 29, 1
@@ -625,9 +625,9 @@ def camera_rate(cols: int, rows: int, seconds: float) -> dict[str, float]:
     second the view actually drew and the process's CPU share over the window."""
     import asyncio
 
-    from console.app import create_app
     from console.config import load_config
     from console.protocol import ExperimentProtocol
+    from console.tui.app import create_app
 
     async def run() -> dict[str, float]:
         tmp = Path(tempfile.mkdtemp(prefix="hmhe-bench-"))

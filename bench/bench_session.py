@@ -1,6 +1,6 @@
 """Simulated sessions: wall time, peak memory, and what the session costs beyond the world.
 
-Each measurement is one whole simulated HMHE session (`console.headless.run_session`, the
+Each measurement is one whole simulated HMHE session (`console.run.headless.run_session`, the
 "approacher" participant, questionnaire every 3 generations, telemetry on) in a fresh
 subprocess, so its peak RSS is its own. Trials always run to the time limit
 (`protocol.min_trial_seconds = trial_seconds`), so trial length is what is varied.
@@ -50,7 +50,7 @@ def one(generations: int, seconds: float) -> dict[str, float]:
     import sim
     import sim.participants as participants
     from console.config import ExperimentConfig
-    from console.headless import run_session
+    from console.run.headless import run_session
 
     timers = {"world": 0.0, "participant": 0.0}
     clock = time.process_time

@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from console.components import pacing
 from console.config import ExperimentConfig
 from console.protocol import (
     ExperimentProtocol,
@@ -15,6 +14,7 @@ from console.protocol import (
     SessionDone,
     TrialStep,
 )
+from console.run import pacing
 from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
 
 DT = 0.05

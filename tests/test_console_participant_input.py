@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 from console_fakes import FakeClock, run_trial, small_config, snapshot
 
-from console.headless import run_session
 from console.protocol import ExperimentProtocol, QuestionnaireStep, RatingStep, TrialStep
+from console.run.headless import run_session
 
 
 def journal(proto, kind: str) -> list[dict]:

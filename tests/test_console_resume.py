@@ -9,9 +9,9 @@ from console_fakes import FakeClock, drive, small_config
 
 from console.cli import main
 from console.config import ExperimentConfig
-from console.headless import run_session
 from console.protocol import ExperimentProtocol
-from console.signals import StopRequest
+from console.run.headless import run_session
+from console.run.signals import StopRequest
 
 CONFIG = ExperimentConfig().with_overrides(
     {"protocol.generations": 2, "protocol.trial_seconds": 1.0, "evolution.som_epochs": 5}

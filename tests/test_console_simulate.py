@@ -18,8 +18,8 @@ import pytest
 
 from console.cli import main
 from console.config import ExperimentConfig
-from console.headless import run_session
-from console.signals import StopRequest
+from console.run.headless import run_session
+from console.run.signals import StopRequest
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = ("trials", "individuals", "generations", "questionnaire", "events", "telemetry")
@@ -231,7 +231,7 @@ def test_sigterm_on_two_workers_flushes_marks_interrupted_and_resumes(tmp_path, 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 def test_stop_signals_in_process_stop_at_the_next_tick(tmp_path, sig) -> None:
     """The signal handler only sets the flag; the runner interrupts the session cleanly."""
-    from console.signals import stop_on_signals
+    from console.run.signals import stop_on_signals
 
     config = ExperimentConfig().with_overrides(
         {"protocol.generations": 1, "protocol.trial_seconds": 1.0, "evolution.pool_size": 7}

@@ -18,8 +18,8 @@ import pytest
 from console.cli import main
 from console.config import ExperimentConfig
 from console.errors import ConsoleError
-from console.headless import run_session
-from console.signals import StopRequest
+from console.run.headless import run_session
+from console.run.signals import StopRequest
 from console.store import SessionStore, StoreError
 from sim.participants import Chaser
 
@@ -320,10 +320,10 @@ _PRELOAD = (
     "console.commands.export",
     "console.commands.analyze",
     "console.commands.study",
-    "console.headless",
+    "console.run.headless",
     "console.export",
     "console.analysis",
-    "console.study",
+    "console.plan.study_plan",
     "rich.progress",
     "rich.table",
 )
@@ -475,7 +475,7 @@ class Unrestorable(Chaser):
 
 
 def test_a_resume_that_fails_after_opening_still_ends_what_it_began(data) -> None:
-    from console.headless import run_session as run
+    from console.run.headless import run_session as run
 
     folder = data / "sessions" / "S01_iec"
     meta = json.loads((folder / "session.json").read_text())

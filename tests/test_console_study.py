@@ -10,8 +10,14 @@ from console_fakes import FakeClock, drive, small_config
 
 from console.cli import main
 from console.errors import ConsoleError
+from console.plan.study_plan import (
+    StudyPlan,
+    check_new_session,
+    load_plan,
+    next_condition,
+    write_plan,
+)
 from console.protocol import ExperimentProtocol
-from console.study import StudyPlan, check_new_session, load_plan, next_condition, write_plan
 
 
 def session(data, pid, condition, finish=True):

@@ -236,8 +236,8 @@ def simulated_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
         return _SIMULATED["data"]
     from console.cli import main
     from console.config import ExperimentConfig
-    from console.headless import run_session
-    from console.signals import StopRequest
+    from console.run.headless import run_session
+    from console.run.signals import StopRequest
 
     data = tmp_path_factory.mktemp("simulated") / "data"
     sets = [arg for key, value in SIM_OVERRIDES.items() for arg in ("--set", f"{key}={value}")]

@@ -12,11 +12,11 @@ import pandas as pd
 import pytest
 from tui_helpers import advance_frames, short_protocol, sync
 
-from console.app import create_app
-from console.components.camera_cells import GLYPHS, NO_COLOUR, RAMP, CellPacker, mode_for
-from console.components.pacing import FakeClock
 from console.config import ConfigError, load_config
-from console.terminal_caps import TerminalCaps
+from console.render.camera_cells import GLYPHS, NO_COLOUR, RAMP, CellPacker, mode_for
+from console.render.terminal_caps import TerminalCaps
+from console.run.pacing import FakeClock
+from console.tui.app import create_app
 from sim import World, WorldConfig, genome_of
 from sim.camera import BEAM_RGB, BODY_RGB, HEAD_RGB, RIPPLE_RGB, CameraOptions, HeadCamera
 from sim.types import HumanCommand, RobotState, Sensors, Snapshot
@@ -235,8 +235,8 @@ def test_view_option_on_run_and_demo() -> None:
 def test_contact_frames_the_picture_in_red_while_it_lingers() -> None:
     from dataclasses import replace
 
-    from console.components.first_person_view import CONTACT_RGB, FirstPersonView
     from console.display import DisplayConfig
+    from console.tui.widgets.first_person_view import CONTACT_RGB, FirstPersonView
     from sim.types import Events
 
     view = FirstPersonView(WorldConfig(), DisplayConfig(view="first-person"), TerminalCaps())

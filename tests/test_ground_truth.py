@@ -16,7 +16,7 @@ from console.analysis.ground_truth import final_elites, ground_truth, truth_comp
 from console.cli import main
 from console.config import ExperimentConfig, load_config
 from console.export import load_study
-from console.headless import run_session
+from console.run.headless import run_session
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = {

@@ -8,10 +8,10 @@ import pytest
 from textual.widgets import Static
 from tui_helpers import KinematicWorld, short_protocol, sync
 
-from console.app import create_app
-from console.components.help_screen import HelpScreen
-from console.components.pacing import FakeClock
-from console.terminal_caps import TerminalCaps
+from console.render.terminal_caps import TerminalCaps
+from console.run.pacing import FakeClock
+from console.tui.app import create_app
+from console.tui.screens.help_screen import HelpScreen
 
 
 @pytest.mark.parametrize("charset", ["ascii", "unicode"])

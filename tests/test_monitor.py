@@ -15,19 +15,19 @@ from textual.widgets import DataTable
 from tui_helpers import advance_frames, short_session, sync
 
 from console.cli import main
-from console.components.arena_view import ArenaView
-from console.components.dialogs import PauseScreen
-from console.components.ready_screen import ReadyScreen
-from console.components.trial_screen import TrialScreen
 from console.errors import ConsoleError
-from console.monitor.action_dialog import ActionDialog
-from console.monitor.app import MonitorApp
-from console.monitor.channel import SOCKET_FILE, ControlChannel, send_action
-from console.monitor.link import SessionLink
-from console.monitor.mirror_screen import MirrorScreen
-from console.monitor.sessions import scan_sessions
-from console.monitor.status import STATUS_FILE, read_status
+from console.live.channel import SOCKET_FILE, ControlChannel, send_action
+from console.live.link import SessionLink
+from console.live.session_rows import scan_sessions
+from console.live.status import STATUS_FILE, read_status
 from console.protocol import ExperimentProtocol
+from console.tui.monitor.action_dialog import ActionDialog
+from console.tui.monitor.app import MonitorApp
+from console.tui.monitor.mirror_screen import MirrorScreen
+from console.tui.screens.dialogs import PauseScreen
+from console.tui.screens.ready_screen import ReadyScreen
+from console.tui.screens.trial_screen import TrialScreen
+from console.tui.widgets.arena_view import ArenaView
 
 WALL = 1.7e9
 
@@ -194,7 +194,7 @@ def test_channel_refuses_another_user_and_bad_requests(tmp_path: Path, monkeypat
         with pytest.raises(ConsoleError, match="unknown action"):
             send_action(folder, "explode", "r")
         # The server sees a caller whose uid is not its own: refused, nothing delivered.
-        monkeypatch.setattr("console.monitor.channel.os.getuid", lambda: os.geteuid() + 1)
+        monkeypatch.setattr("console.live.channel.os.getuid", lambda: os.geteuid() + 1)
         caller = threading.Thread(target=ask, args=("pause",))
         caller.start()
         got = []
@@ -303,7 +303,7 @@ def test_scan_without_a_status_file_and_monitor_command_errors(tmp_path: Path, c
 async def test_the_console_retracts_the_last_rating_at_the_monitors_request(
     tmp_path: Path,
 ) -> None:
-    from console.components.rating_screen import RatingScreen
+    from console.tui.screens.rating_screen import RatingScreen
 
     app, proto, clock = short_session(tmp_path, **{"evolution.n_rated": 3})
     folder = proto.session_dir

@@ -8,13 +8,13 @@ from console_fakes import FakeClock, drive, small_config
 from textual.widgets import OptionList, Static
 from tui_helpers import sync
 
-from console.app import create_app
-from console.components.plan_progress import next_line, progress_text
-from console.components.start_screen import StartScreen
-from console.components.summary_screen import SummaryScreen
+from console.plan.progress import DONE, INTERRUPTED, NEXT, TO_COME, plan_progress
+from console.plan.study_plan import StudyPlan, write_plan
 from console.protocol import ExperimentProtocol
-from console.study import StudyPlan, write_plan
-from console.study_progress import DONE, INTERRUPTED, NEXT, TO_COME, plan_progress
+from console.tui.app import create_app
+from console.tui.screens.start_screen import StartScreen
+from console.tui.screens.summary_screen import SummaryScreen
+from console.tui.widgets.plan_progress import next_line, progress_text
 
 
 def study(tmp_path: Path) -> Path:

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from console.terminal_caps import TerminalCaps, detect_caps, locale_coerced
+from console.render.terminal_caps import TerminalCaps, detect_caps, locale_coerced
 
 
 @pytest.mark.parametrize(
@@ -65,7 +65,7 @@ def test_pythons_own_locale_coercion_is_recognised(
 
 def test_a_coerced_c_locale_is_still_ascii_for_this_process() -> None:
     # What `LANG=C hmhe-console` sees from inside: Python set LC_CTYPE=C.UTF-8 itself.
-    code = "from console.terminal_caps import detect_caps; print(detect_caps().charset)"
+    code = "from console.render.terminal_caps import detect_caps; print(detect_caps().charset)"
     env = {k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "PYTHONUTF8"))}
     for lang, charset in (("C", "ascii"), ("C.UTF-8", "unicode")):
         out = subprocess.run(

@@ -14,18 +14,18 @@ import pandas as pd
 import pytest
 from tui_helpers import KinematicWorld, advance_frames, short_protocol, short_session, sync
 
-from console.app import DemoSettings, create_app
-from console.components.dialogs import PauseScreen, TooSmallScreen
-from console.components.help_screen import HelpScreen
-from console.components.pacing import FakeClock
-from console.components.questionnaire_screen import QuestionnaireScreen
-from console.components.rating_screen import RatingScreen
-from console.components.ready_screen import ReadyScreen
-from console.components.slider import FloatSlider
-from console.components.start_screen import StartScreen
-from console.components.summary_screen import SummaryScreen
-from console.components.transition_screen import TransitionScreen
-from console.components.trial_screen import TrialScreen
+from console.run.pacing import FakeClock
+from console.tui.app import DemoSettings, create_app
+from console.tui.screens.dialogs import PauseScreen, TooSmallScreen
+from console.tui.screens.help_screen import HelpScreen
+from console.tui.screens.questionnaire_screen import QuestionnaireScreen
+from console.tui.screens.rating_screen import RatingScreen
+from console.tui.screens.ready_screen import ReadyScreen
+from console.tui.screens.start_screen import StartScreen
+from console.tui.screens.summary_screen import SummaryScreen
+from console.tui.screens.transition_screen import TransitionScreen
+from console.tui.screens.trial_screen import TrialScreen
+from console.tui.widgets.slider import FloatSlider
 
 SHORT_TOML = """
 [protocol]
@@ -358,8 +358,8 @@ async def test_the_hud_shows_the_gamepads_command_while_the_stick_drives(tmp_pat
     deflected (the keyboard's setpoints are still zero), the keyboard's once it is centred."""
     import os
 
-    from console.components.hud import Hud
     from console.input.gamepad import JS_EVENT_AXIS, encode_js
+    from console.tui.widgets.hud import Hud
 
     fifo, pad, app, clock, proto = _fifo_gamepad_session(tmp_path)
     async with app.run_test(size=(80, 24)) as pilot:
@@ -389,7 +389,7 @@ async def test_the_hud_shows_the_gamepads_command_while_the_stick_drives(tmp_pat
 
 @sync
 async def test_next_session_from_the_study_plan(tmp_path: Path) -> None:
-    from console.study import StudyPlan, write_plan
+    from console.plan.study_plan import StudyPlan, write_plan
 
     data = tmp_path / "data"
     plan = StudyPlan.counterbalanced(["P01", "P02"], ["hmhe", "iec"])
@@ -420,7 +420,7 @@ async def test_next_session_from_the_study_plan(tmp_path: Path) -> None:
 def test_the_session_list_shows_sessions_of_people_only(tmp_path: Path) -> None:
     import json as _json
 
-    from console.components.start_screen import list_sessions
+    from console.tui.screens.start_screen import list_sessions
 
     root = tmp_path / "sessions"
     for name, status, subject in [

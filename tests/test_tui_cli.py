@@ -69,7 +69,7 @@ def test_run_follows_the_study_plan(capsys, tmp_path: Path) -> None:
     data = tmp_path / "data"
     assert main(["study", "--data", str(data), "init", "--participants", "P01..P02"]) == 0
     capsys.readouterr()
-    from console.study import load_plan
+    from console.plan.study_plan import load_plan
 
     first, second = load_plan(data).orders["P02"]
     line = one_line_error(
@@ -100,7 +100,7 @@ def test_the_display_options_are_checked_and_a_locale_forced_ascii_is_said(
     import argparse
 
     from console.input.options import display_caps
-    from console.terminal_caps import TerminalCaps
+    from console.render.terminal_caps import TerminalCaps
 
     err = one_line_error(capsys, ["run", "--participant", "P01", "--condition", "hmhe",
                                   "--charset", "latin1"])  # fmt: skip
@@ -121,9 +121,9 @@ def test_the_display_options_are_checked_and_a_locale_forced_ascii_is_said(
 def test_run_app_turns_the_mouse_off_and_gives_textual_the_colour_choice(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    import console.app
+    import console.tui.app
     from console.commands.run import run_app
-    from console.terminal_caps import TerminalCaps
+    from console.render.terminal_caps import TerminalCaps
 
     seen: list[tuple[str | None, dict]] = []
 
@@ -134,7 +134,7 @@ def test_run_app_turns_the_mouse_off_and_gives_textual_the_colour_choice(
             seen.append((os.environ.get("NO_COLOR"), options))
             return 0
 
-    monkeypatch.setattr(console.app, "create_app", lambda **kw: App())
+    monkeypatch.setattr(console.tui.app, "create_app", lambda **kw: App())
     # Recorded before run_app sets it, so the NO_COLOR it sets does not leak into later tests.
     monkeypatch.setenv("NO_COLOR", "1")
     monkeypatch.delenv("NO_COLOR")

@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 from test_tui_raster import body, snapshot
 
-from console.components.braille import BrailleCanvas, line_glyphs
-from console.components.cues import CUES, arena_ascii, arena_ascii_table
-from console.components.hud import axis_text, legend
-from console.components.scene import (
+from console.render.braille import BrailleCanvas, line_glyphs
+from console.render.cues import CUES, arena_ascii, arena_ascii_table
+from console.render.scene import (
     ArenaGeometry,
     ArenaRenderer,
     Layer,
     SceneEffects,
     draw_scene,
 )
-from console.terminal_caps import TerminalCaps
+from console.render.terminal_caps import TerminalCaps
+from console.tui.widgets.hud import axis_text, legend
 from sim.types import Events
 
 ASCII = TerminalCaps(charset="ascii", colour="none")

@@ -11,7 +11,7 @@ import pytest
 from test_tui_snapshots import _session_app
 from tui_helpers import advance_frames, sync
 
-from console.terminal_caps import TerminalCaps
+from console.render.terminal_caps import TerminalCaps
 
 
 @pytest.fixture(autouse=True)

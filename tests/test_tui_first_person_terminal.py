@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from test_tui_terminal import CONFIG, console_in_tmux, start_first_trial
 
-from console.components.camera_cells import RAMP
+from console.render.camera_cells import RAMP
 
 CAMERA_COLS = 80 - 28  # the HUD's 28 columns on the right
 

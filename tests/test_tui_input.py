@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from console.components.pacing import FakeClock, WorldPacer
 from console.input.drive import DriveLimits, KeyDrive, describe_command
 from console.input.gamepad import (
     EV_ABS,
@@ -28,6 +27,7 @@ from console.input.gamepad import (
     parse_evdev,
     parse_js,
 )
+from console.run.pacing import FakeClock, WorldPacer
 
 
 # --- keyboard ------------------------------------------------------------------------------

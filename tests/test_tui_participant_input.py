@@ -18,14 +18,14 @@ from textual import events
 from textual.widgets import Static
 from tui_helpers import KinematicWorld, advance_frames, short_protocol, sync
 
-from console.app import create_app
-from console.components.pacing import FakeClock
-from console.components.questionnaire_screen import QuestionnaireScreen
-from console.components.rating_screen import RatingScreen
-from console.components.ready_screen import ReadyScreen
-from console.components.summary_screen import SummaryScreen
-from console.components.transition_screen import TransitionScreen
-from console.components.trial_screen import TrialScreen
+from console.run.pacing import FakeClock
+from console.tui.app import create_app
+from console.tui.screens.questionnaire_screen import QuestionnaireScreen
+from console.tui.screens.rating_screen import RatingScreen
+from console.tui.screens.ready_screen import ReadyScreen
+from console.tui.screens.summary_screen import SummaryScreen
+from console.tui.screens.transition_screen import TransitionScreen
+from console.tui.screens.trial_screen import TrialScreen
 
 # The defaults a study runs with, over tui_helpers.SHORT (which turns them off for other tests).
 DEFAULTS = {"protocol.settle_seconds": 0.3, "protocol.min_trial_seconds": "auto"}
@@ -310,7 +310,7 @@ async def test_a_practice_trial_before_the_first_generation(tmp_path: Path) -> N
 
 @sync
 async def test_the_tlx_comparison_screen_takes_one_choice_per_pair(tmp_path: Path) -> None:
-    from console.components.comparison_screen import ComparisonScreen
+    from console.tui.screens.comparison_screen import ComparisonScreen
 
     over = {"questionnaire.instrument": "nasa-tlx", "protocol.generations": 1}
     app, proto, clock = session(tmp_path, **over)

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from console.components.plot import MARKERS, Series, plot_lines
-from console.terminal_caps import TerminalCaps
+from console.render.plot import MARKERS, Series, plot_lines
+from console.render.terminal_caps import TerminalCaps
 
 ASCII = TerminalCaps(charset="ascii", colour="none")
 

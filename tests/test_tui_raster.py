@@ -7,8 +7,8 @@ import math
 import drawille
 import numpy as np
 
-from console.components.braille import BrailleCanvas
-from console.components.scene import ArenaGeometry, Layer, SceneEffects, draw_scene, render_scene
+from console.render.braille import BrailleCanvas
+from console.render.scene import ArenaGeometry, Layer, SceneEffects, draw_scene, render_scene
 from sim.types import Events, RobotState, Sensors, Snapshot
 
 
@@ -151,8 +151,8 @@ def test_the_logic_modules_need_no_textual() -> None:
 
     code = (
         "import sys\n"
-        "import console.components.braille, console.components.scene, console.components.plot\n"
-        "import console.components.pacing, console.input.drive, console.input.gamepad\n"
+        "import console.render.braille, console.render.scene, console.render.plot\n"
+        "import console.run.pacing, console.input.drive, console.input.gamepad\n"
         "print('textual' in sys.modules)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -163,7 +163,7 @@ def test_arena_renderer_draws_what_the_general_canvas_draws() -> None:
     # The widget's renderer (lookup tables, packbits, reused buffers) against the same scene put
     # through BrailleCanvas, frame after frame: ripples, beam (missing and reaching), flash,
     # a robot leaving the arena, odd sizes; and one text row of `cols` characters per row.
-    from console.components.scene import ArenaRenderer
+    from console.render.scene import ArenaRenderer
 
     geometry = ArenaGeometry()
     for cols, rows in [(51, 23), (131, 49), (7, 3), (1, 1)]:

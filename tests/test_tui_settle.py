@@ -3,7 +3,7 @@ reported once per appearance of the screen."""
 
 from __future__ import annotations
 
-from console.components.settle import Settle
+from console.input.settle import Settle
 
 
 class Clock:

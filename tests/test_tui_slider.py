@@ -6,7 +6,7 @@ from textual import on
 from textual.app import App, ComposeResult
 from tui_helpers import sync
 
-from console.components.slider import FloatSlider
+from console.tui.widgets.slider import FloatSlider
 
 
 class SliderApp(App):

@@ -9,15 +9,15 @@ from pathlib import Path
 import pytest
 from tui_helpers import KinematicWorld, advance_frames, short_protocol
 
-from console.app import create_app
-from console.components.pacing import FakeClock
-from console.components.questionnaire_screen import QuestionnaireScreen
-from console.components.rating_screen import RatingScreen
-from console.components.ready_screen import ReadyScreen
-from console.components.summary_screen import SummaryScreen
-from console.components.transition_screen import TransitionScreen
-from console.components.trial_screen import TrialScreen
-from console.terminal_caps import TerminalCaps, detect_caps
+from console.render.terminal_caps import TerminalCaps, detect_caps
+from console.run.pacing import FakeClock
+from console.tui.app import create_app
+from console.tui.screens.questionnaire_screen import QuestionnaireScreen
+from console.tui.screens.rating_screen import RatingScreen
+from console.tui.screens.ready_screen import ReadyScreen
+from console.tui.screens.summary_screen import SummaryScreen
+from console.tui.screens.transition_screen import TransitionScreen
+from console.tui.screens.trial_screen import TrialScreen
 
 SIZE = (80, 24)
 

@@ -12,10 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from console.app import ConsoleApp, create_app
-from console.components.pacing import FakeClock
 from console.config import load_config
 from console.protocol import ExperimentProtocol
+from console.run.pacing import FakeClock
+from console.tui.app import ConsoleApp, create_app
 from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
 
 SHORT = {

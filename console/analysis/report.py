@@ -56,7 +56,7 @@ from console.analysis.estimator_diagnostics import (
     estimator_measures,
     estimator_summary,
 )
-from console.analysis.figure_tests import FigureTests, fig6_tests, fig7_tests
+from console.analysis.figure_statistics import FigureTests, fig6_tests, fig7_tests
 from console.analysis.fitness import fig7_fitness
 from console.analysis.generations import generation_measures
 from console.analysis.ground_truth import GroundTruth, ground_truth

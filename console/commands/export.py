@@ -48,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from console.export import export_study, load_study
-    from console.psychds import load_metadata_file
+    from console.export.psychds import load_metadata_file
 
     metadata = load_metadata_file(args.metadata) if args.metadata else {}
     for key in ("name", "description", "authors", "license"):

@@ -1,5 +1,5 @@
 """`hmhe-console monitor [DATA] [--idle-seconds S]`: watch a store's sessions from a second
-terminal (see `console.monitor.app`)."""
+terminal (see `console.tui.monitor.app`)."""
 
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConsoleError(f"data folder {args.data!r} does not exist")
     if not sessions_dir(args.data).is_dir():
         raise ConsoleError(f"{args.data!r} holds no sessions folder: is it a session store?")
-    from console.monitor.app import run_monitor
-    from console.terminal_caps import detect_caps
+    from console.render.terminal_caps import detect_caps
+    from console.tui.monitor.app import run_monitor
 
     return run_monitor(args.data, idle_after_s=args.idle_seconds, caps=detect_caps())

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 from console.input.options import add_display_arguments, display_caps
 
 if TYPE_CHECKING:
-    from console.terminal_caps import TerminalCaps
+    from console.render.terminal_caps import TerminalCaps
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     if meta.get("status") == "complete":
         raise ConsoleError(f"{path}: session is complete; it cannot be resumed")
     if meta.get("subject"):
-        from console.headless import check_subject
+        from console.run.headless import check_subject
 
         check_subject(str(meta["subject"]), where=f"{path / 'session.json'}: subject")
     if not meta.get("subject"):
@@ -74,8 +74,8 @@ def _resume_simulated(path: Path, meta: dict, *, quiet: bool) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
-    from console.headless import run_session
-    from console.signals import stop_on_signals
+    from console.run.headless import run_session
+    from console.run.signals import stop_on_signals
 
     console = Console(stderr=True)
     progress = Progress(

@@ -51,8 +51,8 @@ def require_terminal() -> None:
 def run(args: argparse.Namespace) -> int:
     from console.config import load_config
     from console.ids import check_participant_id
+    from console.plan.study_plan import check_new_session
     from console.protocol import ExperimentProtocol
-    from console.study import check_new_session
 
     check_participant_id(args.participant)
     check_new_session(args.data, args.participant, args.condition, force=args.force)
@@ -76,8 +76,8 @@ def run_app(**kwargs: Any) -> int:
     for explicitly (`--colour 256` under NO_COLOR) win, as in `detect_caps`."""
     import os
 
-    from console.app import create_app
-    from console.signals import stop_on_signals
+    from console.run.signals import stop_on_signals
+    from console.tui.app import create_app
 
     caps = kwargs.get("caps")
     if caps is not None:  # NO_COLOR is read by Textual's App when it is built

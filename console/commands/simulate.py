@@ -86,8 +86,8 @@ def parse_overrides(pairs: list[str]) -> dict[str, Any]:
 
 def _jobs(args: argparse.Namespace) -> tuple[list[tuple[str, str]], Any]:
     from console.config import check_condition, load_config
-    from console.headless import check_subject
     from console.ids import expand_participants
+    from console.run.headless import check_subject
 
     participants = expand_participants(args.participants)
     conditions = [c.strip() for c in args.conditions.split(",") if c.strip()]
@@ -139,8 +139,8 @@ def _die_with_parent() -> None:
 
 def _run_one(job: dict[str, Any]) -> Any:
     """One session (in a worker process, or in this one with --workers 1)."""
-    from console.headless import run_session
-    from console.signals import StopRequest
+    from console.run.headless import run_session
+    from console.run.signals import StopRequest
 
     stop = job.pop("stop", None)
     if stop is None:
@@ -168,8 +168,8 @@ def run(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
-    from console.headless import check_same_run, simulated_session_id
-    from console.signals import stop_on_signals
+    from console.run.headless import check_same_run, simulated_session_id
+    from console.run.signals import stop_on_signals
     from console.store import StoreError, session_meta, session_status, sessions_dir
 
     jobs, config = _jobs(args)

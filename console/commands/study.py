@@ -1,4 +1,4 @@
-"""`hmhe-console study init|show|next`: the counterbalanced study plan (see console.study)."""
+"""`hmhe-console study init|show|next`: the counterbalanced study plan (`console.plan`)."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from console.ids import expand_participants
-    from console.study import StudyPlan, next_condition, status_rows, write_plan
+    from console.plan.study_plan import StudyPlan, next_condition, status_rows, write_plan
 
     console = Console()
     if args.action == "init":

@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
 
     from console.errors import ConsoleError
     from console.sweep import DaskEngine, LocalEngine, load_spec, prepare_sweep, run_sweep
-    from console.sweep.sessions import COMPLETE
+    from console.sweep.session_store import COMPLETE
 
     out = Console(soft_wrap=True)
     spec = load_spec(args.spec)

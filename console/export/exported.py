@@ -168,8 +168,8 @@ def _with_json_columns(table: str, frame: pd.DataFrame, sidecar: dict[str, Any])
 
 def find_export(folder: Path) -> _ExportReader | None:
     """The reader of an export folder, or None when FOLDER is not one."""
+    from console.export.psychds import parse_keyword_filename
     from console.export.study import TABLES
-    from console.psychds import parse_keyword_filename
 
     tables = ("sessions", *TABLES)
     if (folder / "sessions.parquet").is_file():

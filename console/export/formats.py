@@ -1,5 +1,5 @@
 """Export a study in one of FORMATS: tidy files (`console.export.writer`) or a Psych-DS dataset
-(`console.psychds`, which writes its files with the writer's helpers).
+(`console.export.psychds`, which writes its files with the writer's helpers).
 
 The choice lives here, above both, so that neither imports the other in a circle.
 """
@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from console.errors import ConsoleError
+from console.export.psychds import write_psychds
 from console.export.study import TABLES, Study
 from console.export.types import SIDECARS
 from console.export.writer import (
@@ -24,7 +25,6 @@ from console.export.writer import (
     write_dictionary,
     write_parquet,
 )
-from console.psychds import write_psychds
 
 
 def _export_names() -> set[str]:
@@ -69,7 +69,7 @@ def export_study(
     OUT must be empty or new unless FORCE; with FORCE, the files an earlier export of any
     format wrote there are removed first (no Parquet left beside a CSV export), and anything
     else is left and named in the notes. METADATA (Psych-DS): name, description, authors,
-    license, over the study plan's `study` entry (`console.psychds.study_metadata`)."""
+    license, over the study plan's `study` entry (`console.export.psychds.study_metadata`)."""
     if fmt not in FORMATS:
         raise ConsoleError(f"unknown export format {fmt!r} (one of: {', '.join(FORMATS)})")
     out = Path(out)

@@ -11,15 +11,15 @@ from console.errors import ConsoleError
 
 if TYPE_CHECKING:
     from console.input.gamepad import GamepadReader
-    from console.terminal_caps import TerminalCaps
+    from console.render.terminal_caps import TerminalCaps
 
 DEFAULT_GAMEPAD = "/dev/input/js0"
 
 
 def add_display_arguments(parser: argparse.ArgumentParser) -> None:
     """--charset and --colour: what the terminal shows, detected by default
-    (`console.terminal_caps`: the locale for UTF-8, NO_COLOR/TERM/COLORTERM for colour)."""
-    from console.terminal_caps import CHARSETS, COLOUR_MODES
+    (`console.render.terminal_caps`: the locale for UTF-8, NO_COLOR/TERM/COLORTERM for colour)."""
+    from console.render.terminal_caps import CHARSETS, COLOUR_MODES
 
     parser.add_argument(
         "--charset",
@@ -42,7 +42,7 @@ def display_caps(args: argparse.Namespace) -> TerminalCaps:
     said on stderr (it stays on the terminal above the console's screen, and after it)."""
     import sys
 
-    from console.terminal_caps import detect_caps
+    from console.render.terminal_caps import detect_caps
 
     charset = getattr(args, "charset", "auto")
     caps = detect_caps(None, charset, getattr(args, "colour", "auto"))

@@ -209,7 +209,7 @@ def ancestry_text(
 
     Drawn with ASCII branches (`+-`, `|`) so it reads the same in any terminal charset. Lines
     past `max_lines` are summed up in a last line, so the tree fits beside the summary's plots.
-    `marks` False leaves out "rated"/"est" (see `console.summary`).
+    `marks` False leaves out "rated"/"est" (see `console.analysis.session_summary`).
     """
     root = gene or genealogy.best()
     lines = [f"best: {root.label(marks)}"]

@@ -33,7 +33,7 @@ events        the session's timeline: at (timestamp[us, UTC]; null for in-trial 
 slider        one row per change of a confirmed slider: prompt (rating | item), trial (ratings)
               or item (questionnaire), change (0, 1, ... in order), t_s (seconds since the prompt
               appeared), value, key (the key that moved it; "start" is the random first place,
-              see console.components.slider), confirmed_at (the answer it led to). Empty for
+              see console.tui.widgets.slider), confirmed_at (the answer it led to). Empty for
               simulated participants.
 telemetry     see console.store.telemetry.
 """

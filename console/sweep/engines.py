@@ -77,7 +77,7 @@ def _worker_check(data_dir: str, subjects: Sequence[str]) -> str:
     import importlib
     import os
 
-    importlib.import_module("console.headless")
+    importlib.import_module("console.run.headless")
     if not os.path.isdir(data_dir) or not os.access(data_dir, os.W_OK):
         return f"the store {data_dir} is not a writable folder here (a shared file system?)"
     from sim.participants import load_participant

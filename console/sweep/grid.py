@@ -9,7 +9,8 @@ Participant and session ids, and seeds
     One simulated participant per (subject, replicate): ``participant_id =
     f"{name}-{subject}-r{replicate}"`` (the subject name reduced to letters, digits and ``_``),
     and ``session_id = f"{name}-{cell_id}-{subject}-r{replicate}-{condition}"``. Each session is
-    run by `console.headless.run_session` with the spec's ``seed`` as its study seed, so its seeds
+    run by `console.run.headless.run_session` with the spec's ``seed`` as its study seed, so its
+    seeds
     follow `console.seeds` like any simulated session: session seed
     ``derive_seed(seed, participant_id, condition)``, participant seed
     ``derive_seed(seed, "participant", participant_id)``. Hence, by default

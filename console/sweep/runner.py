@@ -20,7 +20,7 @@ from typing import Any
 from rich.console import Console
 
 from console.errors import ConsoleError
-from console.sweep import sessions
+from console.sweep import session_store as sessions
 from console.sweep.engines import Engine
 from console.sweep.grid import Cell, SessionPlan, cell_configs, expand_grid, plan_sessions
 from console.sweep.manifest import (

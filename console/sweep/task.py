@@ -19,7 +19,7 @@ from typing import Any
 from console.sweep.grid import SessionPlan
 
 # The function that runs one session; "module:function", so a stand-in can replace it in tests.
-DEFAULT_RUNNER = "console.sweep.sessions:run_planned_session"
+DEFAULT_RUNNER = "console.sweep.session_store:run_planned_session"
 
 
 @dataclass(frozen=True)

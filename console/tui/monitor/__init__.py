@@ -1,0 +1,1 @@
+"""The monitor's Textual screens (`hmhe-console monitor`); its data comes from `console.live`."""

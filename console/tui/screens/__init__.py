@@ -1,0 +1,1 @@
+"""The participant's and experimenter's screens, one per module."""

@@ -1,0 +1,82 @@
+"""Between generations: a short pause that reads the same in every condition, then the session
+moves on by itself.
+
+What the participant reads must not tell them their condition: nothing about estimation, the pool
+or how many robots go on (those differ between HMHE and plain IEC), and the mean and best of their
+ratings only when the experimenter asks for feedback (`protocol.feedback`). The last line says
+what really comes next: the next robot, the questionnaire, or the end of the session.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical
+from textual.widgets import Static
+
+from console.tui.screens.session_screen import SessionScreen
+
+NEXT_ROBOT = "The next robot comes in a moment (enter: now)."
+NEXT_QUESTIONNAIRE = "A short questionnaire comes next (enter: now)."
+SESSION_END = "That was the last robot of this session (enter: go on)."
+
+
+def describe_generation(record: Any, n_generations: int, feedback: bool = False) -> str:
+    """What the participant is told at the end of generation `record.generation` (a
+    `GenerationRecord`); the same words in every condition."""
+    g = int(record.generation) + 1
+    ratings = [float(r) for r in record.ratings]
+    lines = [f"Generation {g} of {n_generations} is complete."]
+    if feedback and ratings:
+        lines.append(
+            f"Your {len(ratings)} ratings: mean {sum(ratings) / len(ratings):.2f}, "
+            f"best {max(ratings):.2f}."
+        )
+    if g < n_generations:
+        lines.append(f"The robots of generation {g + 1} are being made from your ratings.")
+    return "\n".join(lines)
+
+
+def what_comes_next(step: Any) -> str:
+    """The transition's last line, from the protocol's next step."""
+    from console.protocol import QuestionnaireStep, SessionDone
+
+    if isinstance(step, QuestionnaireStep):
+        return NEXT_QUESTIONNAIRE
+    if isinstance(step, SessionDone):
+        return SESSION_END
+    return NEXT_ROBOT
+
+
+class TransitionScreen(SessionScreen):
+    """Shown for `seconds` (by the app's clock) or until enter; then the session continues."""
+
+    BINDINGS = [Binding("enter", "continue", "continue", show=False)]
+
+    def __init__(self, record: Any, seconds: float) -> None:
+        super().__init__()
+        self.record = record
+        self.seconds = seconds
+        self._until: float | None = None
+        self._done = False
+
+    def compose(self) -> ComposeResult:
+        proto = self.console_app.protocol
+        text = describe_generation(self.record, proto.n_generations, proto.config.protocol.feedback)
+        with Vertical(id="prompt-box"):
+            yield Static(text, classes="question")
+            yield Static(what_comes_next(proto.next_step()), classes="where")
+
+    def on_mount(self) -> None:
+        self._until = self.console_app.clock() + self.seconds
+
+    def frame(self) -> None:
+        if self._until is not None and self.console_app.clock() >= self._until:
+            self.action_continue()
+
+    def action_continue(self) -> None:
+        if not self._done:
+            self._done = True
+            self.console_app.show_next()

@@ -14,13 +14,13 @@ from console.protocol import (
     SessionDone,
     TrialStep,
 )
-from console.run import pacing
+from console.run import clocks
 from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
 
 DT = 0.05
 
 
-class FakeClock(pacing.FakeClock):
+class FakeClock(clocks.FakeClock):
     """The console's hand-moved clock, starting well away from zero like a monotonic clock."""
 
     def __init__(self, start: float = 1000.0) -> None:

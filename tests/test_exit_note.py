@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from tui_helpers import KinematicWorld, advance_frames, short_protocol, sync
 
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import create_app
 from console.tui.screens.questionnaire_screen import QuestionnaireScreen
 from console.tui.screens.ready_screen import ReadyScreen

@@ -15,7 +15,7 @@ from tui_helpers import advance_frames, short_protocol, sync
 from console.config import ConfigError, load_config
 from console.render.camera_cells import GLYPHS, NO_COLOUR, RAMP, CellPacker, mode_for
 from console.render.terminal_caps import TerminalCaps
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import create_app
 from sim import World, WorldConfig, genome_of
 from sim.camera import BEAM_RGB, BODY_RGB, HEAD_RGB, RIPPLE_RGB, CameraOptions, HeadCamera

@@ -9,7 +9,7 @@ from textual.widgets import Static
 from tui_helpers import KinematicWorld, short_protocol, sync
 
 from console.render.terminal_caps import TerminalCaps
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import create_app
 from console.tui.screens.help_screen import HelpScreen
 

@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 from tui_helpers import KinematicWorld, advance_frames, short_protocol, short_session, sync
 
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import DemoSettings, create_app
 from console.tui.screens.dialogs import PauseScreen, TooSmallScreen
 from console.tui.screens.help_screen import HelpScreen

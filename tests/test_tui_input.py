@@ -27,7 +27,8 @@ from console.input.gamepad import (
     parse_evdev,
     parse_js,
 )
-from console.run.pacing import FakeClock, WorldPacer
+from console.run.clocks import FakeClock
+from console.run.pacing import WorldPacer
 
 
 # --- keyboard ------------------------------------------------------------------------------

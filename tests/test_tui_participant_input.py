@@ -18,7 +18,7 @@ from textual import events
 from textual.widgets import Static
 from tui_helpers import KinematicWorld, advance_frames, short_protocol, sync
 
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import create_app
 from console.tui.screens.questionnaire_screen import QuestionnaireScreen
 from console.tui.screens.rating_screen import RatingScreen

@@ -10,7 +10,7 @@ import pytest
 from tui_helpers import KinematicWorld, advance_frames, short_protocol
 
 from console.render.terminal_caps import TerminalCaps, detect_caps
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import create_app
 from console.tui.screens.questionnaire_screen import QuestionnaireScreen
 from console.tui.screens.rating_screen import RatingScreen

@@ -14,7 +14,7 @@ import numpy as np
 
 from console.config import load_config
 from console.protocol import ExperimentProtocol
-from console.run.pacing import FakeClock
+from console.run.clocks import FakeClock
 from console.tui.app import ConsoleApp, create_app
 from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
 

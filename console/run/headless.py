@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import sim
 from console.config import ExperimentConfig, check_condition
 from console.errors import ConsoleError
 from console.ids import check_participant_id
@@ -36,56 +37,19 @@ from console.protocol import (
     QuestionnaireStep,
     RatingStep,
     SessionDone,
+    Step,
     TrialStep,
 )
+from console.run.clocks import FakeClock, SimulatedWallClock, wall_origin
+from console.run.player import SimulatedPlayer
 from console.run.signals import StopRequest
+from console.run.trial_run import TrialRun
 from console.seeds import participant_seed, session_seed
 from console.store import session_meta, session_status, sessions_dir
+from console.store.from_journal import derived_tables
+from sim.participants import load_participant
 
 ProgressCallback = Callable[[int, int], None]
-
-
-class ManualClock:
-    """A clock the runner advances itself (simulated seconds)."""
-
-    def __init__(self) -> None:
-        self.now = 0.0
-
-    def __call__(self) -> float:
-        return self.now
-
-    def advance(self, dt: float) -> None:
-        self.now += dt
-
-
-class SimulatedWallClock:
-    """Epoch seconds that move with the simulated clock: ORIGIN + CLOCK(). A simulated
-    session's timestamps then span what its durations say (wall_duration_s is the gap between
-    a trial's started_at and ended_at), not the fraction of a second the CPU took."""
-
-    def __init__(self, clock: ManualClock, origin: float) -> None:
-        self.clock = clock
-        self.origin = origin
-
-    def __call__(self) -> float:
-        return self.origin + self.clock()
-
-
-def _wall_origin(meta: Mapping[str, Any] | None) -> float:
-    """Now, or for a resumed session the last time it recorded, whichever is later (its
-    simulated timestamps may run ahead of the real clock; the timeline must not go back)."""
-    from datetime import datetime
-
-    origin = time.time()
-    for key in ("ended_at", "started_at", "created_at"):
-        text = (meta or {}).get(key)
-        if text:
-            try:
-                stamp = datetime.fromisoformat(str(text).replace("Z", "+00:00")).timestamp()
-            except ValueError:
-                continue
-            return max(origin, stamp)
-    return origin
 
 
 @dataclass(frozen=True)
@@ -114,8 +78,6 @@ def simulated_session_id(participant_id: str, condition: str) -> str:
 def check_subject(subject: str, where: str = "--subject") -> None:
     """A one-line ConsoleError, `where: why`, if `subject` cannot be loaded as a simulated
     participant (a bad "module:Class" fails to import or names no class)."""
-    from sim.participants import load_participant
-
     try:
         load_participant(subject, 0)
     except (ValueError, ImportError, AttributeError, TypeError) as exc:
@@ -148,14 +110,9 @@ def run_session(
     """
     check_participant_id(participant_id)
     check_condition(condition)
-    from sim import World
-    from sim.participants import load_participant
-    from sim.types import HumanCommand
-
     sid = session_id or simulated_session_id(participant_id, condition)
     path = Path(session_dir) if session_dir is not None else sessions_dir(data_dir) / sid
-    clock = ManualClock()
-    resumed = False
+    clock = FakeClock()
     status = session_status(path)
     if status is not None:
         if not resume:
@@ -164,19 +121,14 @@ def run_session(
             check_same_run(path, config, subject, seed)
         if status == STATUS_COMPLETE:
             return _result(path, participant_id, condition, 0.0, 0, skipped=True)
-        wall = SimulatedWallClock(clock, _wall_origin(session_meta(path)))
+        wall = SimulatedWallClock(clock, wall_origin(session_meta(path)))
         proto = ExperimentProtocol.reopen(path, clock=clock, wall_clock=wall)
-        resumed = True
     else:
-        if config is None:
-            config = ExperimentConfig()
-        elif not isinstance(config, ExperimentConfig):
-            config = ExperimentConfig.from_dict(config)
         proto = ExperimentProtocol.create(
             data_dir,
             participant_id,
             condition,
-            config,
+            _config(config),
             seed=session_seed(seed, participant_id, condition),
             session_id=sid,
             subject=subject,
@@ -184,86 +136,46 @@ def run_session(
             clock=clock,
             wall_clock=SimulatedWallClock(clock, time.time()),
         )
+    started = time.perf_counter()
+    player = _player_loader(proto, participant_id, subject, seed)
+    ticks = _run_saving(proto, clock, player, stop, on_rating)
+    wall_s = time.perf_counter() - started
+    return _result(path, participant_id, condition, wall_s, ticks, resumed=status is not None)
+
+
+def _config(config: ExperimentConfig | Mapping[str, Any] | None) -> ExperimentConfig:
+    if config is None:
+        return ExperimentConfig()
+    if isinstance(config, ExperimentConfig):
+        return config
+    return ExperimentConfig.from_dict(config)
+
+
+def _player_loader(
+    proto: ExperimentProtocol, participant_id: str, subject: str, seed: int
+) -> Callable[[], SimulatedPlayer]:
+    """The session's simulated participant, as it stood at its last rating or answer: the
+    subject and study seed the session was started with win over the arguments."""
     subject = proto.meta.get("subject") or subject
     study_seed = int(proto.meta.get("study_seed", seed))
-    started = time.perf_counter()
-    ticks = 0
-    answers: dict[int, list[float]] = {}
+    return lambda: SimulatedPlayer.load(
+        subject, participant_seed(study_seed, participant_id), proto.frontend_state
+    )
+
+
+def _run_saving(
+    proto: ExperimentProtocol,
+    clock: FakeClock,
+    load_player: Callable[[], SimulatedPlayer],
+    stop: StopRequest | None,
+    on_rating: ProgressCallback | None,
+) -> int:
+    """Run the session's steps and close it; on any error save what can be saved (the first
+    error is the one to report). Returns the ticks stepped."""
     try:
         # Inside the try: a participant that cannot be restored still ends the run it began.
-        participant = load_participant(subject, participant_seed(study_seed, participant_id))
-        if proto.frontend_state is not None:
-            participant.load_state_dict(proto.frontend_state)
-        with World(proto.config.world, seed=proto.seed) as world:
-            dt = world.control_dt
-            while True:
-                if stop:
-                    proto.interrupt(stop.reason or "stopped")
-                    break
-                step = proto.next_step()
-                if isinstance(step, SessionDone):
-                    break
-                if isinstance(step, TrialStep) and step.practice:
-                    # A simulated participant has nothing to learn: the practice robot runs
-                    # its time with the participant's robot still (their state is untouched).
-                    proto.start_trial()
-                    snap = world.reset(step.genome, trial_seed=step.world_seed)
-                    while proto.record_tick(world.step(HumanCommand())):
-                        clock.advance(dt)
-                        ticks += 1
-                elif isinstance(step, TrialStep):
-                    proto.start_trial()
-                    participant.begin_trial(step.generation, step.trial)
-                    snap = world.reset(step.genome, trial_seed=step.world_seed)
-                    while True:
-                        snap = world.step(participant.command(snap))
-                        clock.advance(dt)
-                        ticks += 1
-                        if not proto.record_tick(snap):
-                            break
-                        if participant.wants_to_rate(snap) and proto.can_end_trial:
-                            proto.end_trial(step.step_id)
-                            break
-                        if ticks % 20 == 0 and stop:
-                            break  # the outer loop interrupts; the trial will be run again
-                elif isinstance(step, RatingStep):
-                    # The ground truth first: the taste in force when this trial is rated.
-                    truth = participant.score(step.features)
-                    rating = float(participant.rate(step.features))
-                    proto.submit_rating(
-                        rating,
-                        step_id=step.step_id,
-                        frontend_state=participant.state_dict(),
-                        participant_score=None if truth is None else float(truth),
-                    )
-                    if on_rating is not None:
-                        on_rating(*proto.progress)
-                elif isinstance(step, ComparisonStep):
-                    # A simulated participant weighs the subscales as it rated them: the one it
-                    # rated higher contributed more (the first of the pair on a tie).
-                    a, b = step.pair
-                    chosen = a if step.answers[a] >= step.answers[b] else b
-                    proto.submit_comparison(chosen, step_id=step.step_id)
-                elif isinstance(step, QuestionnaireStep):
-                    # One answer() call per administration (it draws from the participant's
-                    # RNG); after a resume mid-questionnaire the restored state gives the same.
-                    if step.generation not in answers:
-                        # on each item's own step, as a participant's slider gives them
-                        answers[step.generation] = [
-                            float(item.snap(a))
-                            for item, a in zip(
-                                step.items, participant.answer(step.items), strict=True
-                            )
-                        ]
-                    last = step.position == step.n_items - 1
-                    proto.submit_answer(
-                        step.item.id,
-                        answers[step.generation][step.position],
-                        step_id=step.step_id,
-                        frontend_state=participant.state_dict() if last else None,
-                    )
+        ticks = _run_steps(proto, clock, load_player(), stop, on_rating)
     except BaseException as exc:
-        # Save what can be saved; the first error is the one to report.
         with contextlib.suppress(Exception):
             if proto.status == "running":
                 proto.interrupt(f"{type(exc).__name__}: {exc}")
@@ -271,9 +183,61 @@ def run_session(
             proto.close()
         raise
     proto.close()
-    return _result(
-        path, participant_id, condition, time.perf_counter() - started, ticks, resumed=resumed
-    )
+    return ticks
+
+
+def _run_steps(
+    proto: ExperimentProtocol,
+    clock: FakeClock,
+    player: SimulatedPlayer,
+    stop: StopRequest | None,
+    on_rating: ProgressCallback | None,
+) -> int:
+    """Every step due until the session is done or `stop` (then interrupted); the ticks
+    stepped. Simulated time: the clock moves one control interval per world tick."""
+    ticks = 0
+    with sim.World(proto.config.world, seed=proto.seed) as world:
+        dt = world.control_dt
+        while not stop:
+            step = proto.next_step()
+            if isinstance(step, SessionDone):
+                return ticks
+            if isinstance(step, TrialStep):
+                run = TrialRun.start(
+                    proto, world, step, player.driver_for(step), on_step=lambda: clock.advance(dt)
+                )
+                assert run is not None  # nothing but this loop starts the session's trials
+                run.run_to_end(stop)  # cut short by `stop`: the trial will be run again
+                ticks += run.ticks
+            else:
+                _answer(proto, step, player)
+                if isinstance(step, RatingStep) and on_rating is not None:
+                    on_rating(*proto.progress)
+    assert stop is not None
+    proto.interrupt(stop.reason or "stopped")
+    return ticks
+
+
+def _answer(proto: ExperimentProtocol, step: Step, player: SimulatedPlayer) -> None:
+    """Submit the simulated participant's answer to a rating, item or comparison step."""
+    if isinstance(step, RatingStep):
+        rating = player.rating(step)
+        proto.submit_rating(
+            rating.value,
+            step_id=step.step_id,
+            frontend_state=rating.frontend_state,
+            participant_score=rating.participant_score,
+        )
+    elif isinstance(step, QuestionnaireStep):
+        answer = player.answer(step)
+        proto.submit_answer(
+            step.item.id,
+            answer.value,
+            step_id=step.step_id,
+            frontend_state=answer.frontend_state,
+        )
+    elif isinstance(step, ComparisonStep):
+        proto.submit_comparison(player.choice(step), step_id=step.step_id)
 
 
 def check_same_run(
@@ -314,8 +278,6 @@ def _result(
     skipped: bool = False,
     resumed: bool = False,
 ) -> SessionResult:
-    from console.store.from_journal import derived_tables
-
     meta = session_meta(path)
     assert meta is not None  # the session was just run or found
     tables = derived_tables(path)  # what the journal holds, whatever the files were last given

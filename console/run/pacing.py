@@ -10,8 +10,8 @@ machine swapped, the laptop slept) the world does not fast-forward through secon
 participant never saw; the excess is dropped and counted in `dropped_s` so it can be logged.
 Pausing stops the accounting, so paused time is never owed.
 
-The clock is injected (`time.monotonic` by default): tests pass a fake clock and decide exactly
-when each step happens.
+The clock is injected (`time.monotonic` by default): tests pass a `console.run.clocks.FakeClock`
+and decide exactly when each step happens.
 """
 
 from __future__ import annotations
@@ -75,16 +75,3 @@ class WorldPacer:
         self._owed -= steps * self.control_dt
         self.steps_taken += steps
         return steps
-
-
-class FakeClock:
-    """A clock a test moves by hand: `clock()` reads it, `clock.advance(s)` moves it."""
-
-    def __init__(self, start: float = 0.0) -> None:
-        self.now = start
-
-    def __call__(self) -> float:
-        return self.now
-
-    def advance(self, seconds: float) -> None:
-        self.now += seconds

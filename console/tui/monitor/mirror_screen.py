@@ -24,7 +24,7 @@ from console.live.format import describe
 from console.live.session_rows import SessionRow, session_row
 from console.live.status import snapshot_from_dict
 from console.render.plot import Series
-from console.tui.screens.trial_screen import world_geometry
+from console.render.world_geometry import world_geometry
 from console.tui.widgets.arena_view import ArenaView
 from console.tui.widgets.line_plot import LinePlot
 

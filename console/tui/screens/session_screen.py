@@ -11,47 +11,72 @@ app asks `admit_key()` before it delivers a participant's key or gamepad button 
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 from textual import events, on
+from textual.geometry import Size
 from textual.screen import Screen
 
+from console.input.drive import KeyDrive
 from console.input.settle import Settle
+from console.protocol import ExperimentProtocol, TrialStep
+from console.render.terminal_caps import TerminalCaps
+from console.run.pacing import WorldPacer
+from console.run.player import Driver
+from console.run.trial_run import World
+from console.seeds import derive_seed
 from console.tui.widgets.slider import FloatSlider
+from sim.types import HumanCommand
+
+Slider = list[tuple[float, float, str]]  # a slider's changes: (clock time, value, key)
 
 
 class SessionHost(Protocol):
-    """What the session's screens use of the app that shows them (`console.tui.app.ConsoleApp`)."""
+    """What the session's screens use of the app that shows them (`console.tui.app.ConsoleApp`),
+    and all they use."""
 
-    protocol: Any  # console.protocol.ExperimentProtocol
-    clock: Any  # () -> monotonic seconds
-    drive: Any  # console.input.drive.KeyDrive
-    pacer: Any  # console.run.pacing.WorldPacer
-    caps: Any  # console.render.terminal_caps.TerminalCaps: what the terminal shows
+    @property
+    def protocol(self) -> ExperimentProtocol: ...  # the open session (None only under the
+    # summary of a stored session, shown from the start screen: SummaryScreen checks)
+    @property
+    def clock(self) -> Callable[[], float]: ...  # monotonic seconds
+    @property
+    def caps(self) -> TerminalCaps: ...  # what the terminal shows
+    @property
+    def size(self) -> Size: ...  # the terminal's
+    @property
+    def drive(self) -> KeyDrive: ...  # the person's keys
+    @property
+    def pacer(self) -> WorldPacer: ...  # the world's real-time steps
+    @property
+    def demo_drives(self) -> bool: ...  # a demo's simulated participant drives, not a person
+    @property
+    def drive_limits_tuple(self) -> tuple[float, float, float]: ...
 
     def show_next(self) -> None: ...
     def finish(self) -> None: ...
-    def submit_rating(
-        self, step_id: str | None, value: float, slider: list[tuple[float, float, str]]
-    ) -> None: ...
+    def world_for(self, step: TrialStep) -> World: ...
+    def driver_for(self, step: TrialStep) -> Driver: ...
+    def pacer_for(self, control_dt: float) -> WorldPacer: ...
+    def command_in_force(self) -> HumanCommand: ...  # a person's, keyboard or gamepad
+    def input_note(self) -> str: ...
+    def rumble(self) -> None: ...
+    def submit_rating(self, step_id: str | None, value: float, slider: Slider) -> None: ...
     def submit_answer(
-        self,
-        step_id: str | None,
-        item_id: str,
-        score: float,
-        slider: list[tuple[float, float, str]],
+        self, step_id: str | None, item_id: str, score: float, slider: Slider
     ) -> None: ...
     def questionnaire_back(self, step_id: str | None) -> None: ...
     def submit_comparison(self, step_id: str | None, chosen: str) -> None: ...
-    def demo_plan_comparison(self, screen: Any) -> None: ...
-    def demo_plan_rating(self, screen: Any) -> None: ...
-    def demo_plan_answer(self, screen: Any) -> None: ...
-    def demo_plan_ready(self, screen: Any) -> None: ...
-    def drive_limits_tuple(self) -> tuple[float, float, float]: ...
-    def command_in_force(self) -> Any: ...  # sim.types.HumanCommand, keyboard or gamepad
+    # The demo's simulated participant plans its moves on the screen just shown (no-ops for a
+    # person): the rating, questionnaire, comparison and ready screen.
+    def demo_plan_rating(self, screen: SliderScreen) -> None: ...
+    def demo_plan_answer(self, screen: SliderScreen) -> None: ...
+    def demo_plan_comparison(self, screen: SessionScreen) -> None: ...
+    def demo_plan_ready(self, screen: SessionScreen) -> None: ...
 
 
-class SessionScreen(Screen):
+class SessionScreen(Screen[None]):
     """A screen of a running session (the app drives it through the protocol)."""
 
     def __init__(self) -> None:
@@ -104,8 +129,6 @@ class SliderScreen(SessionScreen):
     def start_seed(self) -> int:
         """The seed of the slider's random start for this prompt: the session's seed and the
         step, so a replayed session draws the same start."""
-        from console.seeds import derive_seed
-
         return derive_seed(int(self.console_app.protocol.seed), "slider", str(self.step_id))
 
     def gamepad_button(self, role: str) -> None:

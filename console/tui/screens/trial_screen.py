@@ -1,10 +1,11 @@
 """The trial: the participant drives their robot and plays with the program's robot.
 
-The screen steps the session's `World` (the app keeps one and resets it for each trial) at real
-time through the app's `WorldPacer`: each frame runs exactly the steps the clock says are due
-(see `console.run.pacing`), so the world's rate never depends on the render rate.
-Every snapshot goes to the protocol (`record_tick`, which also ends the trial at the time limit)
-and to the arena view; the HUD shows the command in force. `enter` ends the trial when the
+The trial is the one trial loop, `console.run.trial_run.TrialRun`, on the session's `World` (the
+app keeps one and resets it for each trial), driven by the app's driver (the person's keys and
+gamepad, or a demo's simulated participant). The screen runs it at real time through the app's
+`WorldPacer`: each frame ticks exactly the steps the clock says are due (see
+`console.run.pacing`), so the world's rate never depends on the render rate, and draws each
+snapshot in the arena view; the HUD shows the command in force. `enter` ends the trial when the
 protocol allows it (`can_end_trial`), and the app moves on to the rating.
 """
 
@@ -12,7 +13,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 from textual import on
 from textual.app import ComposeResult
@@ -24,8 +24,10 @@ from textual.widgets import Static
 
 from console.display import SPLIT_MIN_COLS, DisplayConfig
 from console.input.drive import CHARGE_KEY, SOUND_KEY
-from console.render.scene import ArenaGeometry, SceneStyle
-from console.tui.screens.session_screen import SessionScreen
+from console.protocol import TrialStep
+from console.render.world_geometry import world_geometry
+from console.run.trial_run import TrialRun
+from console.tui.screens.session_screen import SessionHost, SessionScreen
 from console.tui.widgets.arena_view import ArenaView
 from console.tui.widgets.first_person_view import FirstPersonView
 from console.tui.widgets.hud import Hud, HudState
@@ -41,22 +43,13 @@ def participant_keys(width: int) -> str:
     return PARTICIPANT_KEYS if len(PARTICIPANT_KEYS) + 2 <= width else PARTICIPANT_KEYS_NARROW
 
 
-def world_geometry(world_config: Any) -> tuple[ArenaGeometry, SceneStyle]:
-    """Arena size and cue sizes from a `sim.WorldConfig` (defaults where it is silent)."""
-    length = float(getattr(world_config, "arena_length", 8.0))
-    width = float(getattr(world_config, "arena_width", 8.0))
-    style = SceneStyle(charge_range_m=float(getattr(world_config, "charge_range", 1.5)))
-    return ArenaGeometry.centred(length, width), style
-
-
 # How long the "you can rate after ..." note stays, and the least time between two of them.
 EARLY_NOTE_S = 2.0
 _HUD_COLS = 28  # the HUD's width with its border (console.tcss #hud)
 
 
-def _display_of(app: Any) -> DisplayConfig:
-    config = getattr(getattr(app, "protocol", None), "config", None)
-    display = getattr(config, "display", None)
+def _display_of(app: SessionHost) -> DisplayConfig:
+    display = app.protocol.config.display
     return display if isinstance(display, DisplayConfig) else DisplayConfig()
 
 
@@ -77,11 +70,11 @@ class TrialScreen(SessionScreen):
 
         ended_by: str
 
-    def __init__(self, step: Any, ready_s: float | None = None) -> None:
+    def __init__(self, step: TrialStep, ready_s: float | None = None) -> None:
         super().__init__()
         self.step = step
         self.ready_s = ready_s  # how long its ready screen waited (None: it had none)
-        self.world: Any = None
+        self.run: TrialRun | None = None  # None until it started, and again once it ended
         self.snapshot: Snapshot | None = None
         self.ended = False
         self._early_note_at: float | None = None  # trial time of the last early-Enter note
@@ -112,60 +105,60 @@ class TrialScreen(SessionScreen):
 
     def on_mount(self) -> None:
         app = self.console_app
-        step = app.protocol.start_trial(self.step.step_id, ready_s=self.ready_s)
-        if step is None:  # started already (a stale start): show what is due instead
+        run = TrialRun.start(
+            app.protocol,
+            app.world_for(self.step),
+            self.step,
+            app.driver_for(self.step),
+            ready_s=self.ready_s,
+        )
+        if run is None:  # started already (a stale start): show what is due instead
             self.ended = True
             app.show_next()
             return
-        self.world = app.world_factory(step.world_config, step.world_seed)
+        self.run, self.snapshot = run, run.snapshot
         app.drive.release_all()
-        # The reset snapshot is drawn but not recorded: the protocol logs world steps.
-        self.snapshot = self.world.reset(step.genome, trial_seed=step.world_seed)
+        assert self._arena is not None  # built by compose
         self._arena.reset()
-        app.pacer_for(self.world.control_dt)
-        self._arena.show(self.snapshot)
+        app.pacer_for(run.world.control_dt)
+        self._arena.show(run.snapshot)
         if self._camera is not None:
             self._camera.reset()
-            self._camera.observe(self.snapshot)
+            self._camera.observe(run.snapshot)
             self._camera.redraw(app.clock())
         self._update_hud()
         self._fit_split()
 
-    # --- stepping ---
-    def _record(self, snapshot: Snapshot) -> None:
-        app = self.console_app
-        if snapshot.events.contact:
-            if snapshot.t > self._contact_shown_until:
-                app.rumble()  # once per touch, not on every tick of a long contact
-            self._contact_shown_until = snapshot.t + 0.5
-        if not app.protocol.record_tick(snapshot):
-            self._finish("time_limit")
-
     def frame(self) -> None:
-        """Run the world steps that are due, then redraw (the app calls this every frame)."""
-        if self.ended or self.world is None:
-            return
-        app = self.console_app
-        if app.protocol.paused:
+        """Tick the world steps that are due, then redraw (the app calls this every frame)."""
+        run, app = self.run, self.console_app
+        if self.ended or run is None or app.protocol.paused:
             return
         steps = app.pacer.due()
         for _ in range(steps):
-            command = app.command_for(self.snapshot)
-            self.snapshot = self.world.step(command)
-            self._arena.observe(self.snapshot)
-            if self._camera is not None:
-                self._camera.observe(self.snapshot)
-            self._record(self.snapshot)
-            if self.ended:
-                break
-            if app.participant_wants_to_rate(self.snapshot) and app.protocol.can_end_trial:
-                self.action_end_trial()
+            going_on = run.tick()
+            self._observe(run.snapshot)
+            if not going_on:
+                self._finish(run.ended_by or "time_limit")
                 break
         if steps and not self.ended:  # the picture only changes when the world has moved
+            assert self._arena is not None
             self._arena.redraw()
             self._update_hud()
         if self._camera is not None and not self.ended:
             self._camera.redraw(app.clock())  # at the camera's own rate
+
+    def _observe(self, snapshot: Snapshot) -> None:
+        """A new world step: the views take it in, a touch rumbles the gamepad."""
+        self.snapshot = snapshot
+        assert self._arena is not None
+        self._arena.observe(snapshot)
+        if self._camera is not None:
+            self._camera.observe(snapshot)
+        if snapshot.events.contact:
+            if snapshot.t > self._contact_shown_until:
+                self.console_app.rumble()  # once per touch, not on every tick of a long contact
+            self._contact_shown_until = snapshot.t + 0.5
 
     def on_resize(self) -> None:
         self.query_one("#keys", Static).update(participant_keys(self.size.width))
@@ -204,7 +197,7 @@ class TrialScreen(SessionScreen):
                 elapsed_s=math.floor(snap.t * 4) / 4,
                 limit_s=self.step.time_limit_s,
                 battery=round(snap.robot.battery, 2),
-                command=app.command_in_force() if app.participant is None else snap.command,
+                command=snap.command if app.demo_drives else app.command_in_force(),
                 paused=app.protocol.paused,
                 can_rate=app.protocol.can_end_trial,
                 contact=snap.t <= self._contact_shown_until,
@@ -217,13 +210,12 @@ class TrialScreen(SessionScreen):
             return
         self.ended = True
         self.console_app.pacer.pause()
-        self.world = None  # the app keeps the World for the next trial
+        self.run = None  # the app keeps the World for the next trial
         self.post_message(self.Ended(ended_by))
 
-    # --- keys ---
     def on_key(self, event: Key) -> None:
         app = self.console_app
-        if app.participant is not None or app.protocol.paused:
+        if app.demo_drives or app.protocol.paused:
             return  # the demo's simulated participant drives
         if app.drive.press(event.key):
             event.stop()
@@ -232,7 +224,7 @@ class TrialScreen(SessionScreen):
 
     def action_end_trial(self) -> None:
         protocol = self.console_app.protocol
-        if self.ended:
+        if self.ended or self.run is None:
             return
         if not protocol.can_end_trial:
             # One note at a time (trial time, which stops in a pause): a burst of Enters must
@@ -242,9 +234,8 @@ class TrialScreen(SessionScreen):
                 self._early_note_at = now
                 note = early_end_note(self.step.min_trial_s, now)
                 self.notify(note, timeout=EARLY_NOTE_S)
-        protocol.end_trial(step_id=self.step_id)
-        if not protocol.trial_in_progress:
-            self._finish("participant")
+        if self.run.end():
+            self._finish(self.run.ended_by or "participant")
 
     @on(Ended)
     def _ended(self, message: Ended) -> None:

@@ -37,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from console.commands.run import require_terminal, run_app
     from console.config import load_config
-    from console.tui.app import DemoSettings
+    from console.run.opening import DemoSettings
     from sim.participants import load_participant
 
     demo = DemoSettings(subject=args.subject, condition=args.condition, seed=args.seed)

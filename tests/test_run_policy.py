@@ -13,7 +13,7 @@ from typing import Any
 import pyarrow.parquet as pq
 import pytest
 from console_fakes import small_config
-from tui_helpers import KinematicWorld, sync
+from tui_helpers import KinematicWorld, run_demo, short_demo, sync
 
 from console.config import load_config
 from console.protocol import ExperimentProtocol, QuestionnaireStep, RatingStep, TrialStep
@@ -26,20 +26,6 @@ from console.run.player import SimulatedPlayer, StillDriver
 from console.run.schedule import Schedule
 from console.run.trial_run import TrialRun
 from console.run.worlds import WorldKeeper
-from console.tui.app import create_app
-from console.tui.screens.summary_screen import SummaryScreen
-
-DEMO = DemoSettings(
-    subject="socialite",
-    overrides={
-        "protocol.generations": 1,
-        "protocol.trial_seconds": 2.0,
-        "evolution.pool_size": 4,
-        "evolution.n_rated": 2,
-        "questionnaire.every": 1,
-    },
-    think_s=0.2,
-)
 
 
 class PolicyLog:
@@ -72,28 +58,11 @@ class PolicyLog:
         monkeypatch.setattr(SimulatedPlayer, "answer", logged_answer)
 
 
-async def _run_demo(data: Path) -> Path:
-    clock = FakeClock()
-    app = create_app(
-        data_dir=data, demo=DEMO, clock=clock, world_factory=KinematicWorld, transition_s=0.5
-    )
-    async with app.run_test(size=(80, 24)) as pilot:
-        for _ in range(400):
-            if isinstance(app.screen, SummaryScreen):
-                break
-            for _ in range(4):
-                clock.advance(0.05)
-                app.frame()
-            await pilot.pause()
-        assert isinstance(app.screen, SummaryScreen)
-        assert app.protocol is not None
-        return app.protocol.session_dir
-
-
 def _items() -> dict[str, Any]:
     """The demo's questionnaire items, by id."""
     return {
-        str(item.id): item for item in load_config(None, DEMO.overrides).load_instrument().items
+        str(item.id): item
+        for item in load_config(None, short_demo("socialite").overrides).load_instrument().items
     }
 
 
@@ -102,7 +71,7 @@ async def test_a_demo_session_stores_the_ground_truth_and_answers_on_each_items_
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     log = PolicyLog(monkeypatch)
-    session = await _run_demo(tmp_path)
+    session = await run_demo(tmp_path, "socialite")
     trials = pq.read_table(session / "trials.parquet").to_pylist()
     assert len(trials) == 2
     truths = [t["participant_score"] for t in trials]
@@ -126,7 +95,7 @@ async def test_headless_and_the_demo_answer_through_the_same_policy(
     assert len(log.players) == 1
     assert headless == [r.value for r in log.ratings]
     n_headless = len(log.ratings)
-    session = await _run_demo(tmp_path / "d")
+    session = await run_demo(tmp_path / "d", "socialite")
     assert len(log.players) == 2  # one SimulatedPlayer for each front end, the same class
     demo = pq.read_table(session / "trials.parquet").column("rating").to_pylist()
     # the demo's slider shows the policy's rating on its 0.01 grid

@@ -12,10 +12,17 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from tui_helpers import KinematicWorld, advance_frames, short_protocol, short_session, sync
+from tui_helpers import (
+    KinematicWorld,
+    advance_frames,
+    run_demo,
+    short_protocol,
+    short_session,
+    sync,
+)
 
 from console.run.clocks import FakeClock
-from console.tui.app import DemoSettings, create_app
+from console.tui.app import create_app
 from console.tui.screens.dialogs import PauseScreen, TooSmallScreen
 from console.tui.screens.help_screen import HelpScreen
 from console.tui.screens.questionnaire_screen import QuestionnaireScreen
@@ -250,28 +257,7 @@ async def test_only_changed_arena_rows_are_refreshed(tmp_path: Path) -> None:
 
 @sync
 async def test_demo_plays_a_session_by_itself(tmp_path: Path) -> None:
-    clock = FakeClock()
-    demo = DemoSettings(
-        subject="approacher",
-        overrides={
-            "protocol.generations": 1,
-            "protocol.trial_seconds": 2.0,
-            "evolution.pool_size": 4,
-            "evolution.n_rated": 2,
-            "questionnaire.every": 1,
-        },
-        think_s=0.2,
-    )
-    app = create_app(
-        data_dir=tmp_path, demo=demo, clock=clock, world_factory=KinematicWorld, transition_s=0.5
-    )
-    async with app.run_test(size=(80, 24)) as pilot:
-        for _ in range(100):
-            if isinstance(app.screen, SummaryScreen):
-                break
-            await run_frames(app, pilot, 0.2, clock)
-        assert isinstance(app.screen, SummaryScreen)
-        session = app.protocol.session_dir
+    session = await run_demo(tmp_path, "approacher")
     assert session.parent == tmp_path / "demo" / "sessions"
     assert len(journal(session, "rating")) == 2
     assert len(journal(session, "answer")) == 14

@@ -15,7 +15,9 @@ import numpy as np
 from console.config import load_config
 from console.protocol import ExperimentProtocol
 from console.run.clocks import FakeClock
+from console.run.opening import DemoSettings
 from console.tui.app import ConsoleApp, create_app
+from console.tui.screens.summary_screen import SummaryScreen
 from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
 
 SHORT = {
@@ -91,6 +93,42 @@ class KinematicWorld:
 
     def close(self) -> None:
         self.closed = True
+
+
+def short_demo(subject: str) -> DemoSettings:
+    """A one-generation demo of two short trials and a questionnaire, answered quickly."""
+    return DemoSettings(
+        subject=subject,
+        overrides={
+            "protocol.generations": 1,
+            "protocol.trial_seconds": 2.0,
+            "evolution.pool_size": 4,
+            "evolution.n_rated": 2,
+            "questionnaire.every": 1,
+        },
+        think_s=0.2,
+    )
+
+
+async def run_demo(data: Path, subject: str) -> Path:
+    """Run a `short_demo` of `subject` through the console to its summary; its session folder."""
+    clock = FakeClock()
+    app = create_app(
+        data_dir=data,
+        demo=short_demo(subject),
+        clock=clock,
+        world_factory=KinematicWorld,
+        transition_s=0.5,
+    )
+    async with app.run_test(size=(80, 24)) as pilot:
+        for _ in range(100):
+            if isinstance(app.screen, SummaryScreen):
+                break
+            advance_frames(app, clock, 0.2)
+            await pilot.pause()
+        assert isinstance(app.screen, SummaryScreen)
+        assert app.protocol is not None
+        return app.protocol.session_dir
 
 
 def short_protocol(

@@ -294,21 +294,13 @@ class ConsoleApp(OpeningApp):
         else:
             self.show_next()
 
-    def demo_plan_rating(self, screen: RatingScreen) -> None:
+    def demo_plan(self, screen: SessionScreen) -> None:
+        """A demo's simulated participant plans its moves on the screen just shown."""
         if self.pilot is not None:
-            self.pilot.plan_rating(screen)
+            self.pilot.plan(screen)
 
-    def demo_plan_answer(self, screen: QuestionnaireScreen) -> None:
-        if self.pilot is not None:
-            self.pilot.plan_answer(screen)
-
-    def demo_plan_comparison(self, screen: ComparisonScreen) -> None:
-        if self.pilot is not None:
-            self.pilot.plan_comparison(screen)
-
-    def demo_plan_ready(self, screen: ReadyScreen) -> None:
-        if self.pilot is not None:
-            self.pilot.plan_ready(screen)
+    # What the rating, questionnaire, comparison and ready screens call when they are shown.
+    demo_plan_rating = demo_plan_answer = demo_plan_comparison = demo_plan_ready = demo_plan
 
     async def on_event(self, event: events.Event) -> None:
         # A participant's key reaches a session screen only once the screen has settled (see

@@ -34,6 +34,17 @@ class DemoPilot:
     def answer_for(self, step_id: str | None) -> Answer | None:
         return self._answers.get(str(step_id))
 
+    def plan(self, screen: Screen[Any]) -> None:
+        """Plan the moves on a rating, questionnaire, comparison or ready screen."""
+        if isinstance(screen, RatingScreen):
+            self.plan_rating(screen)
+        elif isinstance(screen, QuestionnaireScreen):
+            self.plan_answer(screen)
+        elif isinstance(screen, ComparisonScreen):
+            self.plan_comparison(screen)
+        elif isinstance(screen, ReadyScreen):
+            self.plan_ready(screen)
+
     def plan_rating(self, screen: RatingScreen) -> None:
         rating = self.player.rating(screen.step)
         self._ratings[screen.step.step_id] = rating

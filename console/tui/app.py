@@ -7,9 +7,7 @@ simulated participant) runs from one frame timer and reads one injected clock, s
 by hand (`create_app(..., clock=FakeClock())`, then `app.frame()`).
 
 Experimenter keys are chosen so a participant will not press them by accident: ctrl+p pauses and
-resumes, ctrl+x (or ctrl+q) aborts with everything saved, F1 shows the help. Opening the help or
-shrinking the terminal below its minimum also pauses a session (and its end resumes it), since
-the participant cannot see the arena meanwhile (`console.tui.pausing`).
+resumes, ctrl+x (or ctrl+q) aborts with everything saved, F1 shows the help (`console.tui.pausing`).
 
 SIGTERM and SIGHUP (an SSH link that drops) arrive through `console.run.signals.StopRequest`: the
 next frame interrupts the session (tables flushed, status "interrupted") and the app exits.
@@ -61,14 +59,9 @@ from console.tui.screens.trial_screen import TrialScreen
 from console.tui.session_opening import OpeningApp
 from sim.types import HumanCommand, Snapshot
 
-# Kept importable from here, where labs' scripts found them before they moved.
-__all__ = [
-    "ConsoleApp",
-    "DemoSettings",
-    "create_app",
-    "describe_exit",
-    "describe_exit_for_experimenter",
-]
+# DemoSettings and the exit notes stay importable from here, where labs' scripts found them.
+__all__ = ["ConsoleApp", "DemoSettings", "create_app", "describe_exit"]
+__all__ += ["describe_exit_for_experimenter"]
 
 Clock = Callable[[], float]
 # The experimenter's keys (the app's priority bindings): never held back by a screen's settle time.

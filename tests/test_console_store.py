@@ -152,7 +152,7 @@ def test_full_disk_on_the_journal_refuses_the_answer_and_keeps_the_journal(
 def test_full_disk_on_a_table_is_one_line_and_the_journal_is_intact(tmp_path, monkeypatch) -> None:
     proto, clock = new(tmp_path, sid="s")
     drive(proto, clock, max_steps=13)  # up to the generation's last rating
-    monkeypatch.setattr("console.store.pq.write_table", enospc)
+    monkeypatch.setattr("console.store.session_store.pq.write_table", enospc)
     with pytest.raises(StoreError, match=r"cannot write .*trials\.parquet: No space left"):
         proto.submit_rating(0.5)
     records, _, torn = read_journal(proto.session_dir / "journal.jsonl")
@@ -166,7 +166,7 @@ def test_full_disk_on_a_table_is_one_line_and_the_journal_is_intact(tmp_path, mo
 
 
 def test_full_disk_through_the_command_line_is_one_line(tmp_path, monkeypatch, capsys) -> None:
-    monkeypatch.setattr("console.store.pq.write_table", enospc)
+    monkeypatch.setattr("console.store.session_store.pq.write_table", enospc)
     code = main(
         [
             "simulate",

@@ -420,7 +420,7 @@ async def test_next_session_from_the_study_plan(tmp_path: Path) -> None:
 def test_the_session_list_shows_sessions_of_people_only(tmp_path: Path) -> None:
     import json as _json
 
-    from console.tui.screens.start_screen import list_sessions
+    from console.plan.session_list import list_sessions
 
     root = tmp_path / "sessions"
     for name, status, subject in [

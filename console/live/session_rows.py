@@ -15,14 +15,14 @@ as such (the session's process is alive but not publishing: a headless run, or a
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from console.live.status import read_status
-from console.store import LOCK, META, sessions_dir
+from console.store.meta import LOCK
+from console.store.sessions import INTERRUPTED, RUNNING, SessionEntry, iter_sessions, read_entry
 
 STALE_S = 5.0
 IDLE_S = 60.0
@@ -103,25 +103,32 @@ def session_row(
     locks: dict[tuple[int, int, int], int] | None = None,
 ) -> SessionRow | None:
     """The row of one session folder (None when its session.json cannot be read)."""
-    try:
-        meta = json.loads((folder / META).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if not isinstance(meta, dict):
+    return _row(read_entry(folder), now, idle_after_s, stale_s, locks)
+
+
+def _row(
+    entry: SessionEntry,
+    now: float,
+    idle_after_s: float,
+    stale_s: float,
+    locks: dict[tuple[int, int, int], int] | None,
+) -> SessionRow | None:
+    folder, meta = entry.folder, entry.meta
+    if meta is None:
         return None
     status = read_status(folder)
     if status is not None and status.get("session_id") != meta.get("session_id"):
         status = None
     state = str(meta.get("status", "?"))
-    if state == "running":
+    if state == RUNNING:
         if locks is not None:
             held = lock_holder(folder, locks) is not None
         else:
             held = status is not None and _pid_alive(status.get("pid"))
         if not held:
-            state = "interrupted"
+            state = INTERRUPTED
     fresh = status is not None and now - float(status.get("updated_at", 0.0)) <= stale_s
-    live = state == "running" and fresh
+    live = state == RUNNING and fresh
     if live and status is not None and status.get("paused"):
         state = "paused"
     g = status.get("generation") if live and status else None
@@ -131,7 +138,7 @@ def session_row(
     rating = (status or {}).get("last_rating") or {}
     return SessionRow(
         path=folder,
-        session_id=str(meta.get("session_id", folder.name)),
+        session_id=entry.session_id,
         participant_id=str(meta.get("participant_id", "?")),
         condition=str(meta.get("condition", "?")),
         state=state,
@@ -143,7 +150,7 @@ def session_row(
         last_rating=rating.get("value"),
         questionnaire=(int(q["position"]), int(q["n_items"])) if q else None,
         idle_s=idle_s,
-        idle=state == "running" and idle_s is not None and idle_s > idle_after_s,
+        idle=state == RUNNING and idle_s is not None and idle_s > idle_after_s,
         live=live,
         started_at=str(meta.get("started_at") or meta.get("created_at") or ""),
         status=status,
@@ -154,18 +161,11 @@ def scan_sessions(
     data_dir: str | Path, now: float, *, idle_after_s: float = IDLE_S, stale_s: float = STALE_S
 ) -> list[SessionRow]:
     """Every readable session of the store, running ones first, then newest first."""
-    root = sessions_dir(data_dir)
-    if not root.is_dir():
-        return []
     locks = _locked_inodes()
     rows = [
         row
-        for folder in root.iterdir()
-        if (folder / META).is_file()
-        and (
-            row := session_row(folder, now, idle_after_s=idle_after_s, stale_s=stale_s, locks=locks)
-        )
-        is not None
+        for entry in iter_sessions(data_dir)
+        if (row := _row(entry, now, idle_after_s, stale_s, locks)) is not None
     ]
     rows.sort(key=lambda r: r.started_at, reverse=True)
     rows.sort(key=lambda r: not r.running)

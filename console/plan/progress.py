@@ -14,9 +14,9 @@ from pathlib import Path
 
 from console.errors import ConsoleError
 from console.plan.study_plan import load_plan, sessions_of
+from console.store.sessions import COMPLETE, UNFINISHED
 
 DONE, INTERRUPTED, NEXT, TO_COME = "done", "interrupted", "next", "to come"
-UNFINISHED = ("running", "interrupted", "aborted")
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ def plan_progress(data_dir: str | Path) -> PlanProgress | None:
         states: list[tuple[str, str]] = []
         for condition in order:
             statuses = {m.get("status") for m in sessions if m.get("condition") == condition}
-            if "complete" in statuses:
+            if COMPLETE in statuses:
                 state = DONE
             elif statuses & set(UNFINISHED):
                 state = INTERRUPTED

@@ -23,8 +23,8 @@ from typing import Any
 from console.config import check_condition
 from console.errors import ConsoleError
 from console.ids import check_participant_id
-from console.store import sessions_dir
 from console.store.files import StoreError, atomic_write_bytes, make_private_dir
+from console.store.sessions import COMPLETE, iter_sessions
 
 PLAN = "study.json"
 
@@ -106,18 +106,13 @@ def load_plan(data_dir: str | Path) -> StudyPlan | None:
 
 
 def sessions_of(data_dir: str | Path, participant_id: str) -> list[dict[str, Any]]:
-    """session.json of every session of a participant (any status), oldest first."""
-    root = sessions_dir(data_dir)
-    found = []
-    if root.exists():
-        for meta_path in sorted(root.glob("*/session.json")):
-            try:
-                meta = json.loads(meta_path.read_text(encoding="utf-8"))
-            except (OSError, ValueError):
-                continue
-            if meta.get("participant_id") == participant_id:
-                meta["_path"] = str(meta_path.parent)
-                found.append(meta)
+    """session.json of every session of a participant (any status), oldest first; `_path` is
+    its folder."""
+    found = [
+        {**entry.meta, "_path": str(entry.folder)}
+        for entry in iter_sessions(data_dir)
+        if entry.meta is not None and entry.meta.get("participant_id") == participant_id
+    ]
     return sorted(found, key=lambda m: str(m.get("created_at", "")))
 
 
@@ -136,7 +131,7 @@ def next_condition(data_dir: str | Path, participant_id: str) -> str | None:
     sessions = sessions_of(data_dir, participant_id)
     for condition in plan.orders[participant_id]:
         mine = [m for m in sessions if m.get("condition") == condition]
-        if any(m.get("status") == "complete" for m in mine):
+        if any(m.get("status") == COMPLETE for m in mine):
             continue
         if mine:
             raise ConsoleError(

@@ -34,10 +34,9 @@ import pyarrow.parquet as pq
 
 from console.errors import ConsoleError
 from console.store.journal import read_journal
+from console.store.meta import JOURNAL, META
 from console.store.tables import JOURNAL_BYTES_KEY, TABLES, SessionTables, to_arrow
 
-JOURNAL = "journal.jsonl"
-META = "session.json"
 SOURCE_JOURNAL = "journal"
 SOURCE_FILE = "file"
 

@@ -13,10 +13,8 @@ back here as one line.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from textual import on
 from textual.app import ComposeResult
@@ -26,55 +24,14 @@ from textual.screen import Screen
 from textual.widgets import Button, Input, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
+from console.plan.session_list import SessionListing, list_sessions
 from console.plan.study_plan import PLAN
 from console.render.terminal_caps import TerminalCaps
-from console.store import sessions_dir
+from console.store.sessions import COMPLETE
 from console.tui.widgets.plan_progress import PlanProgressView, next_line
 
-RESUMABLE = ("running", "interrupted", "aborted")
-LISTED = (*RESUMABLE, "complete")  # a complete session is listed to open its summary again
 
-
-@dataclass(frozen=True, slots=True)
-class SessionListing:
-    path: Path
-    session_id: str
-    participant_id: str
-    condition: str
-    status: str
-    generations: int | None
-    started_at: str
-
-
-def list_sessions(data_dir: str | Path) -> list[SessionListing]:
-    """Sessions under DATA/sessions that can be resumed or have completed, newest first (from
-    their session.json)."""
-    root = sessions_dir(data_dir)
-    out: list[SessionListing] = []
-    if not root.is_dir():
-        return out
-    for meta_path in root.glob("*/session.json"):
-        try:
-            meta: dict[str, Any] = json.loads(meta_path.read_text())
-        except (OSError, ValueError):
-            continue  # unreadable: `resume` on the command line reports why
-        if meta.get("status") not in LISTED or meta.get("subject"):
-            continue  # unknown status, or a simulated participant's (`resume` runs those headless)
-        out.append(
-            SessionListing(
-                path=meta_path.parent,
-                session_id=str(meta.get("session_id", meta_path.parent.name)),
-                participant_id=str(meta.get("participant_id", "?")),
-                condition=str(meta.get("condition", "?")),
-                status=str(meta.get("status")),
-                generations=meta.get("generations"),
-                started_at=str(meta.get("started_at") or meta.get("created_at") or ""),
-            )
-        )
-    return sorted(out, key=lambda s: s.started_at, reverse=True)
-
-
-class StartScreen(Screen):
+class StartScreen(Screen[None]):
     """Choose what to run."""
 
     @dataclass
@@ -107,7 +64,7 @@ class StartScreen(Screen):
     def __init__(self, data_dir: Path) -> None:
         super().__init__()
         self.data_dir = data_dir
-        self.sessions = list_sessions(data_dir)
+        self.sessions: list[SessionListing] = list_sessions(data_dir)
 
     def compose(self) -> ComposeResult:
         caps = getattr(self.app, "caps", None) or TerminalCaps()
@@ -209,5 +166,5 @@ class StartScreen(Screen):
         if event.option.id is None:
             return
         path = Path(event.option.id)
-        done = any(s.path == path and s.status == "complete" for s in self.sessions)
+        done = any(s.path == path and s.status == COMPLETE for s in self.sessions)
         self.post_message(self.ShowSummary(path) if done else self.Resume(path))

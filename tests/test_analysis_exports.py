@@ -43,3 +43,45 @@ def test_a_folder_that_is_neither_is_one_line(tmp_path: Path, capsys) -> None:
     assert main(["analyze", str(tmp_path / "empty"), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("fmt", ["parquet", "csv", "psych-ds"])
+def test_a_simulated_studys_export_gives_its_true_scores_too(
+    tmp_path_factory, tmp_path: Path, fmt: str
+) -> None:
+    import pandas as pd
+    from test_export_helpers import simulated_store
+
+    store = simulated_store(tmp_path_factory)
+    assert main(["analyze", str(store), "--out", str(tmp_path / "from-store"), "--no-figures"]) == 0
+    exported = tmp_path / "export"
+    assert main(["export", str(store), "--out", str(exported), "--format", fmt]) == 0
+    assert (
+        main(["analyze", str(exported), "--out", str(tmp_path / "from-export"), "--no-figures"])
+        == 0
+    )
+    expected = sorted((tmp_path / "from-store").glob("*.csv"))
+    for path in expected:
+        got = tmp_path / "from-export" / path.name
+        assert got.read_bytes() == path.read_bytes(), path.name
+    truth = pd.read_csv(tmp_path / "from-export" / "true_scores.csv")
+    assert truth["final_elite_score"].notna().all()
+    tests = pd.read_csv(tmp_path / "from-export" / "true_score_comparison.csv")
+    assert set(tests["measure"]) == {"rated_true_score", "final_elite_score"}
+
+
+def test_an_export_without_participant_states_says_what_it_could_not_compute(
+    tmp_path_factory, tmp_path: Path
+) -> None:
+    import pandas as pd
+    from test_export_helpers import simulated_store
+
+    store = simulated_store(tmp_path_factory)
+    exported = tmp_path / "export"
+    assert main(["export", str(store), "--out", str(exported), "--format", "parquet"]) == 0
+    sessions = pd.read_parquet(exported / "sessions.parquet")
+    sessions.drop(columns=["participant_state_json"]).to_parquet(exported / "sessions.parquet")
+    assert main(["analyze", str(exported), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
+    report = (tmp_path / "o" / "report.md").read_text()
+    assert "final_elite_score NOT computed for 6 sessions" in report
+    assert "the export holds no participant state" in report

@@ -17,7 +17,8 @@ from test_export_helpers import simulated_store, write_session, write_study
 from console.cli import main
 from console.errors import ConsoleError
 from console.export import export_study, load_study
-from console.export.psychds import keyword_filename, parse_keyword_filename
+from console.export.psychds import keyword_filename
+from console.store.export_layout import parse_keyword_filename
 
 TABLES = ("sessions", "trials", "individuals", "generations", "questionnaire", "events")
 

@@ -2,8 +2,8 @@
 questionnaire), the approach/evade split and estimation accuracy; `analyze` writes them.
 
     from console.analysis import analyze_study, session_curves
-    from console.export import load_study
-    analysis = analyze_study(load_study("data"), "results")
+    from console.store.dataset import read_dataset
+    analysis = analyze_study(read_dataset("data"), "results")
 
 `session_curves(session_dir)` gives one session's curves for the TUI's summary.
 """

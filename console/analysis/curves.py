@@ -19,8 +19,8 @@ import pandas as pd
 
 from console.analysis.generations import MEASURES, generation_measures
 from console.errors import ConsoleError
-from console.export.study import load_study
 from console.store import META
+from console.store.dataset import read_dataset
 
 
 @dataclass(frozen=True)
@@ -49,7 +49,7 @@ def session_curves(session_dir: str | Path) -> SessionCurves:
     folder = Path(session_dir)
     if not (folder / META).is_file():
         raise ConsoleError(f"{str(folder)!r} is not a session folder (no {META})")
-    study = load_study(folder)
+    study = read_dataset(folder)
     info = study.sessions[0]
     frame = generation_measures(study)
     return SessionCurves(

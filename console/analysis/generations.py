@@ -13,7 +13,7 @@ import re
 
 import pandas as pd
 
-from console.export.study import Study
+from console.store.dataset import Dataset
 
 DIVERSITY = ("rated_gene_sd", "pool_gene_sd")
 FITNESS = ("mean_fitness", "max_fitness", "mean_rating", "max_rating")
@@ -53,7 +53,7 @@ def _from_trials(trials: pd.DataFrame) -> pd.DataFrame:
     return grouped.agg(mean_rating="mean", max_rating="max").reset_index()
 
 
-def generation_measures(study: Study) -> pd.DataFrame:
+def generation_measures(study: Dataset) -> pd.DataFrame:
     """One row per session and generation: the keys and the six measures (NaN where unknown)."""
     table = study.table("generations")
     base = table[[c for c in (*_KEYS, *MEASURES) if c in table.columns]].copy()

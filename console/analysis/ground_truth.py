@@ -28,14 +28,14 @@ correction over the rows of one condition pair.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from console.analysis.generations import gene_columns
 from console.analysis.paired import TEST_COLUMNS, compare, policy_columns
-from console.export.study import Study
+from console.store.dataset import Dataset, SessionInfo
 
 TRUTH_MEASURES = ("rated_true_score", "final_elite_score")
 DEFAULT_ELITES = 3
@@ -93,21 +93,15 @@ def final_elites(individuals: pd.DataFrame, n_elites: int) -> dict[str, np.ndarr
     return out
 
 
-def _final_state(path) -> object:
-    """The participant's state saved with the session's last rating or answer (or None)."""
-    from console.store.journal import read_journal
-
-    state = None
-    for record in read_journal(path / "journal.jsonl")[0]:
-        if record.get("frontend_state") is not None:
-            state = record["frontend_state"]
-    return state
-
-
 def rerun_elite_scores(
-    session, genes: np.ndarray, trials_per_elite: int, seconds: float | None
+    session: SessionInfo,
+    genes: np.ndarray,
+    trials_per_elite: int,
+    seconds: float | None,
+    state: Any = None,
 ) -> float:
-    """Mean participant score of `genes` (k, 28) re-run headless (see the module doc)."""
+    """Mean participant score of `genes` (k, 28) re-run headless (see the module doc), the
+    participant restored to STATE (its state at the session's end)."""
     from console.config import ExperimentConfig
     from console.seeds import derive_seed
     from sim import World
@@ -117,13 +111,12 @@ def rerun_elite_scores(
     meta = session.meta
     config = ExperimentConfig.from_dict(meta["config"])
     length = seconds or min(float(config.protocol.trial_seconds), MAX_ELITE_SECONDS)
-    state = _final_state(session.path)
     scores = []
     with World(config.world, seed=int(meta["seed"])) as world:
         steps = max(1, int(round(length / world.control_dt)))
         for rank, genome in enumerate(genes):
             for k in range(trials_per_elite):
-                participant = load_participant(meta["subject"], int(meta.get("study_seed", 0)))
+                participant = load_participant(meta["subject"], int(meta.get("study_seed") or 0))
                 if state is not None:
                     participant.load_state_dict(state)
                 participant.begin_trial(10**6 + rank, k)  # a trial of no session generation
@@ -150,8 +143,57 @@ def _has_score(subject: str | None) -> bool:
     return type(participant).score is not SimulatedParticipant.score
 
 
+def _elite_scores(
+    study: Dataset,
+    scored: set[str],
+    n_elites: int,
+    trials_per_elite: int,
+    seconds: float | None,
+    rerun: bool,
+) -> tuple[dict[str, float], list[str]]:
+    """session_id -> final_elite_score of every session whose participant has a score, and a
+    note naming each such session whose score could not be computed, and why."""
+    info = {s.session_id: s for s in study.sessions}
+    elites = {
+        sid: genes
+        for sid, genes in final_elites(study.table("individuals"), n_elites).items()
+        if sid in info and info[sid].meta.get("subject") in scored
+    }
+    if not elites:
+        return {}, []
+    if not rerun:
+        return {}, [
+            f"final_elite_score not computed for {len(elites)} sessions: the final elites were "
+            "not re-run (--elite-trials 0)"
+        ]
+    states = study.participant_states()
+    scores: dict[str, float] = {}
+    lacking: dict[str, list[str]] = {}
+    for sid, genes in elites.items():
+        meta = info[sid].meta
+        why = (
+            "the export holds no participant state (export it again)"
+            if states is None
+            else "no config or seed recorded"
+            if not meta.get("config") or meta.get("seed") is None
+            else None
+        )
+        if why is not None:
+            lacking.setdefault(why, []).append(sid)
+        else:
+            scores[sid] = rerun_elite_scores(
+                info[sid], genes, trials_per_elite, seconds, (states or {}).get(sid)
+            )
+    notes = [
+        f"final_elite_score NOT computed for {len(sids)} sessions ({', '.join(sids)}): {why}; "
+        "its comparison leaves them out"
+        for why, sids in lacking.items()
+    ]
+    return scores, notes
+
+
 def ground_truth(
-    study: Study,
+    study: Dataset,
     *,
     n_elites: int = DEFAULT_ELITES,
     trials_per_elite: int = DEFAULT_TRIALS_PER_ELITE,
@@ -161,7 +203,6 @@ def ground_truth(
     """Per-session true scores (rated trials; final elites re-run when `rerun`) and the paired
     comparisons of conditions (see the module doc)."""
     notes: list[str] = []
-    info = {s.session_id: s for s in study.sessions}
     rows = pd.DataFrame(
         [
             {
@@ -176,20 +217,11 @@ def ground_truth(
         columns=["session_id", "participant_id", "condition", "cell", "subject"],
     )
     rows = rows.merge(rated_true_scores(study.table("trials")), on="session_id", how="left")
-    elite_scores = {}
-    scored_subjects = {s: _has_score(s) for s in rows["subject"].dropna().unique()}
-    if rerun:
-        for session_id, genes in final_elites(study.table("individuals"), n_elites).items():
-            session = info.get(session_id)
-            if (
-                session is not None
-                and scored_subjects.get(session.meta.get("subject"))
-                and "config" in session.meta
-                and (Path(session.path) / "journal.jsonl").is_file()  # not an export's copy
-            ):
-                elite_scores[session_id] = rerun_elite_scores(
-                    session, genes, trials_per_elite, seconds
-                )
+    scored = {s for s in rows["subject"].dropna().unique() if _has_score(s)}
+    elite_scores, elite_notes = _elite_scores(
+        study, scored, n_elites, trials_per_elite, seconds, rerun
+    )
+    notes += elite_notes
     rows["final_elite_score"] = rows["session_id"].map(elite_scores).astype(float)
     if rows["rated_true_score"].isna().all():
         notes.append(

@@ -26,7 +26,7 @@ import pandas as pd
 from console.analysis.generations import generation_measures
 from console.analysis.ground_truth import ground_truth
 from console.analysis.paired import paired_tests
-from console.export.study import Study
+from console.store.dataset import Dataset
 
 MEASURES = (
     "final_elite_score",
@@ -46,7 +46,7 @@ def method_label(condition: str, overrides: dict | None) -> str:
 
 
 def method_measures(
-    study: Study, *, trials_per_elite: int = 1, seconds: float | None = None
+    study: Dataset, *, trials_per_elite: int = 1, seconds: float | None = None
 ) -> pd.DataFrame:
     """One row per session: method, subject, participant and `MEASURES`."""
     truth = ground_truth(study, trials_per_elite=trials_per_elite, seconds=seconds).sessions

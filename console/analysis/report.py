@@ -63,13 +63,13 @@ from console.analysis.ground_truth import GroundTruth, ground_truth
 from console.analysis.paired import TEST_COLUMNS, policy_text
 from console.analysis.questionnaire_stats import Fig8, fig8_questionnaire
 from console.errors import ConsoleError
-from console.export.study import Study
 from console.export.writer import (
     atomic_path,
     ensure_writable,
     refuse_non_empty,
     write_frame_csv,
 )
+from console.store.dataset import Dataset
 
 FIGURES = ("fig6_diversity", "fig7_fitness", "fig8_questionnaire", "behaviour_split")
 
@@ -138,7 +138,7 @@ def _flatten(config: object, prefix: str = "") -> dict[str, str]:
     return out
 
 
-def config_differences(study: Study) -> dict[str, dict[str, list[str]]]:
+def config_differences(study: Dataset) -> dict[str, dict[str, list[str]]]:
     """Per condition, the config keys whose values differ between its sessions."""
     by_condition: dict[str, list[dict[str, str]]] = {}
     for s in study.sessions:
@@ -156,7 +156,7 @@ def config_differences(study: Study) -> dict[str, dict[str, list[str]]]:
     return out
 
 
-def study_notes(study: Study, chosen: Study, include_incomplete: bool) -> list[str]:
+def study_notes(study: Dataset, chosen: Dataset, include_incomplete: bool) -> list[str]:
     """What the reader must know about which sessions the numbers come from."""
     notes = list(study.notes)
     incomplete = study.incomplete
@@ -187,7 +187,7 @@ def study_notes(study: Study, chosen: Study, include_incomplete: bool) -> list[s
 
 
 def analyze_study(
-    study: Study,
+    study: Dataset,
     out: str | Path,
     *,
     include_incomplete: bool = False,

@@ -33,9 +33,10 @@ from scipy import stats
 from console.analysis.aggregate import across_sessions
 from console.analysis.generations import DIVERSITY, FITNESS, MEASURES, generation_measures
 from console.errors import ConsoleError
-from console.export.study import COMPLETE, Study, load_study
 from console.export.writer import atomic_path, write_frame_csv
+from console.store.dataset import Dataset, read_dataset
 from console.store.files import make_private_dir
+from console.store.sessions import COMPLETE
 from console.sweep.manifest import Manifest, read_manifest
 
 SUMMARIES = tuple(f"{m}_{kind}" for m in MEASURES for kind in ("final", "mean"))
@@ -69,7 +70,7 @@ def list_sweeps(data: str | Path) -> list[str]:
     return sorted(p.parent.name for p in root.glob("*/manifest.json"))
 
 
-def load_sweep(data: str | Path, name: str, study: Study | None = None) -> SweepData:
+def load_sweep(data: str | Path, name: str, study: Dataset | None = None) -> SweepData:
     """The sweep NAME under DATA; STUDY is DATA's store when the caller has loaded it already."""
     folder = Path(data) / "sweeps" / name
     if not (folder / "manifest.json").is_file():
@@ -79,7 +80,7 @@ def load_sweep(data: str | Path, name: str, study: Study | None = None) -> Sweep
     planned = pd.read_parquet(folder / "sessions.parquet")
     if study is None:
         try:
-            study = load_study(data)
+            study = read_dataset(data)
         except ConsoleError:
             study = None
     status = {} if study is None else {s.session_id: s.status for s in study.sessions}
@@ -89,7 +90,7 @@ def load_sweep(data: str | Path, name: str, study: Study | None = None) -> Sweep
         wanted = set(planned.loc[planned["status"] == COMPLETE, "session_id"])
         chosen = [s for s in study.sessions if s.session_id in wanted]
         if chosen:
-            measures = generation_measures(Study(study.root, chosen, []))
+            measures = generation_measures(study.only(s.session_id for s in chosen))
     cell_columns = ["session_id", *_PLAN_COLUMNS, *manifest.swept_keys]
     measures = measures.drop(columns=[c for c in _PLAN_COLUMNS if c in measures]).merge(
         planned[cell_columns], on="session_id", how="inner"
@@ -325,7 +326,7 @@ def write_sweep_report(
     *,
     rank_by: str = DEFAULT_RANK_BY,
     confidence: float = 0.95,
-    study: Study | None = None,
+    study: Dataset | None = None,
 ) -> tuple[SweepData, pd.DataFrame, list[Path]]:
     """Write OUT/sweep-<name>/: curves.csv, cells.csv, sessions.csv, ranking.csv, report.md,
     fig6_cells.png, fig7_cells.png. Returns the sweep, its ranking and the files written."""
@@ -427,7 +428,7 @@ def write_sweep_reports(
     data: str | Path,
     out: str | Path,
     console: object | None = None,
-    study: Study | None = None,
+    study: Dataset | None = None,
 ) -> list[Path]:
     """Every sweep under DATA/sweeps: its report under OUT (for `analyze`); [] when none.
     STUDY, DATA's store already loaded, is read once for all of them."""

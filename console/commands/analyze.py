@@ -45,13 +45,13 @@ def run(args: argparse.Namespace) -> int:
     from console.analysis import analyze_study
     from console.analysis.terminal import print_analysis
     from console.errors import ConsoleError
-    from console.export.exported import load_any
+    from console.store.dataset import read_dataset
 
     if not math.isfinite(args.band) or args.band < 0:
         raise ConsoleError(f"--band must be a non-negative number of m/s, got {args.band}")
     if args.elite_trials < 0:
         raise ConsoleError(f"--elite-trials must be 0 or more, got {args.elite_trials}")
-    study = load_any(args.data)  # a store, or an export a collaborator was sent
+    study = read_dataset(args.data)  # a store, or an export a collaborator was sent
     analysis = analyze_study(
         study,
         args.out,

@@ -47,14 +47,15 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from console.export import export_study, load_study
+    from console.export import export_study
     from console.export.psychds import load_metadata_file
+    from console.store.dataset import read_dataset
 
     metadata = load_metadata_file(args.metadata) if args.metadata else {}
     for key in ("name", "description", "authors", "license"):
         if getattr(args, key):
             metadata[key] = getattr(args, key)
-    study = load_study(args.data)
+    study = read_dataset(args.data)
     result = export_study(
         study,
         args.out,

@@ -151,6 +151,12 @@ SHARED: dict[str, tuple[str, str]] = {
         "software and dependency versions that ran the session, JSON (in a CSV export: "
         "sessions_config.json)",
     ),
+    "participant_state_json": (
+        "",
+        "the simulated participant's state saved with the session's last rating or answer, "
+        "JSON (null for people); what analyze re-runs the final elites with (in a CSV export: "
+        "sessions_config.json)",
+    ),
 }
 
 TABLE_SPECIFIC: dict[tuple[str, str], tuple[str, str]] = {

@@ -13,8 +13,6 @@ from typing import Any
 
 from console.errors import ConsoleError
 from console.export.psychds import write_psychds
-from console.export.study import TABLES, Study
-from console.export.types import SIDECARS
 from console.export.writer import (
     FORMATS,
     ExportResult,
@@ -25,6 +23,8 @@ from console.export.writer import (
     write_dictionary,
     write_parquet,
 )
+from console.store.dataset import TABLES, Dataset
+from console.store.export_layout import SIDECARS
 
 
 def _export_names() -> set[str]:
@@ -54,7 +54,7 @@ def clear_earlier_export(out: Path, found: list[str]) -> list[str]:
 
 
 def export_study(
-    study: Study,
+    study: Dataset,
     out: str | Path,
     fmt: str = "parquet",
     *,

@@ -30,7 +30,6 @@ zone); where two tables use one name, their descriptions are joined.
 from __future__ import annotations
 
 import json
-import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -38,14 +37,12 @@ from typing import TYPE_CHECKING, Any
 import pandas as pd
 
 from console.errors import ConsoleError
+from console.store.export_layout import is_keyword, is_keyword_value
 from console.store.files import make_private_dir
 
 if TYPE_CHECKING:
-    from console.export.study import Study
     from console.export.writer import ExportResult
-
-_KEY = re.compile(r"[a-z]+")
-_VALUE = re.compile(r"[A-Za-z0-9]+")
+    from console.store.dataset import Dataset
 
 
 def keyword_value(text: str) -> str:
@@ -60,26 +57,12 @@ def keyword_filename(keywords: dict[str, str], suffix: str = "data", ext: str = 
     """`study-X_description-Y_data.csv` from {"study": "X", "description": "Y"}."""
     parts = []
     for key, value in keywords.items():
-        if not _KEY.fullmatch(key):
+        if not is_keyword(key):
             raise ValueError(f"Psych-DS keyword {key!r} must be lowercase letters")
-        if not _VALUE.fullmatch(value):
+        if not is_keyword_value(value):
             raise ValueError(f"Psych-DS value {value!r} must be letters and digits")
         parts.append(f"{key}-{value}")
     return "_".join([*parts, suffix]) + ext
-
-
-def parse_keyword_filename(name: str) -> dict[str, str]:
-    """The keywords of a Psych-DS data file name (ValueError when it is not one)."""
-    if not name.endswith("_data.csv"):
-        raise ValueError(f"{name!r} does not end in _data.csv")
-    pairs = name[: -len("_data.csv")].split("_")
-    out: dict[str, str] = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("-")
-        if not sep or not _KEY.fullmatch(key) or not _VALUE.fullmatch(value):
-            raise ValueError(f"{pair!r} in {name!r} is not a keyword-value pair")
-        out[key] = value
-    return out
 
 
 def dataset_description(
@@ -196,7 +179,7 @@ def readme_text(doc: Mapping[str, Any], files: list[str], sidecars: list[str]) -
 
 
 def write_psychds(
-    study: Study,
+    study: Dataset,
     out: Path,
     *,
     telemetry: bool,

@@ -15,8 +15,8 @@ DuckDB), so it is written for them:
   734846590218407594 would come back as 734846590218407552 (quoting does not stop them) and a
   session could not be reproduced from the export; the dictionary says so;
 - timestamps as ISO 8601 UTC text, 2026-01-31T09:15:02.123000Z;
-- no JSON in a cell: `sessions.config_json` / `versions_json` and `events.detail` go to a JSON
-  sidecar file keyed by session_id / row_id (see `json_sidecars`).
+- no JSON in a cell: `sessions.config_json` / `versions_json` / `participant_state_json` and
+  `events.detail` go to a JSON sidecar file keyed by session_id / row_id (see `json_sidecars`).
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from console.store.export_layout import ADDED, JSON_COLUMNS, SEED_COLUMNS, SEED_PREFIX
 from console.store.tables import TIMESTAMP
 from console.store.tables import schema as store_schema
 
@@ -51,23 +52,8 @@ SESSION_TYPES: dict[str, pa.DataType] = {
     "estimator": pa.string(),
     "config_json": pa.string(),
     "versions_json": pa.string(),
+    "participant_state_json": pa.string(),
 }
-#: columns the export adds to the store's tables
-ADDED: dict[str, pa.DataType] = {
-    "row_id": pa.int64(),
-    "session_status": pa.string(),
-    "after_generation": pa.int64(),
-    "value_unit": pa.string(),
-}
-#: 63-bit integers: text in CSV (see the module docs)
-SEED_COLUMNS = frozenset({"seed", "study_seed", "world_seed"})
-#: JSON-valued columns: a sidecar in CSV, keyed by the first column named
-JSON_COLUMNS: dict[str, tuple[str, tuple[str, ...]]] = {
-    "sessions": ("session_id", ("config_json", "versions_json")),
-    "events": ("row_id", ("detail",)),
-}
-#: the sidecar file of each table with JSON columns
-SIDECARS: dict[str, str] = {"sessions": "sessions_config.json", "events": "events_detail.json"}
 #: the unit of events.value for each kind of event that has a value
 EVENT_VALUE_UNITS: dict[str, str] = {
     "contact": "N",  # peak contact force
@@ -79,7 +65,6 @@ EVENT_VALUE_UNITS: dict[str, str] = {
     "rating_retracted": "1",  # the rating retracted, 0..1
     "answer_replaced": "item scale",  # the replaced answer, on its item's scale
 }
-SEED_PREFIX = "s"
 CSV_TIME_FORMAT = "%Y-%m-%dT%H:%M:%SZ"  # %S carries the microseconds of a timestamp[us]
 
 

@@ -40,8 +40,9 @@ import pyarrow.parquet as pq
 
 from console.errors import ConsoleError
 from console.export.dictionary import data_dictionary, describe
-from console.export.study import TABLES, Study
-from console.export.types import SIDECARS, csv_ready, csv_schema, json_sidecar, typed
+from console.export.types import csv_ready, csv_schema, json_sidecar, typed
+from console.store.dataset import TABLES, Dataset
+from console.store.export_layout import SIDECARS
 from console.store.files import fsync_dir, make_output_dir
 
 FORMATS: tuple[str, ...] = ("parquet", "csv", "psych-ds")
@@ -115,7 +116,7 @@ def with_row_id(chunk: pa.Table, start: int = 1) -> pa.Table:
     return chunk.add_column(0, pa.field("row_id", pa.int64()), ids)
 
 
-def table_chunks(study: Study, table: str, notes: list[str] | None = None) -> Iterator[pa.Table]:
+def table_chunks(study: Dataset, table: str, notes: list[str] | None = None) -> Iterator[pa.Table]:
     """The table in order, as one Arrow table in its declared types (`console.export.types`),
     or one per trial (row group) for telemetry."""
     if table == "telemetry":
@@ -126,7 +127,7 @@ def table_chunks(study: Study, table: str, notes: list[str] | None = None) -> It
     yield typed(table, chunk, [] if notes is None else notes)
 
 
-def target_schema(study: Study, table: str, first: pa.Table) -> pa.Schema:
+def target_schema(study: Dataset, table: str, first: pa.Table) -> pa.Schema:
     """The file's schema: row_id, then the chunk's (keys first); for telemetry the union of
     every session's columns, so sessions written with different columns still share one file."""
     if table != "telemetry":
@@ -177,7 +178,7 @@ def _without_nan(chunk: pa.Table) -> pa.Table:
 
 def _stream(
     path: Path,
-    study: Study,
+    study: Dataset,
     table: str,
     open_writer: Callable[[Path, pa.Schema], Any],
     result: ExportResult,
@@ -226,7 +227,7 @@ def _stream(
 
 
 def write_parquet(
-    path: Path, study: Study, table: str, result: ExportResult
+    path: Path, study: Dataset, table: str, result: ExportResult
 ) -> tuple[int, pa.Schema]:
     """One Parquet file; each column's description and unit go in its field metadata."""
     return _stream(path, study, table, lambda tmp, schema: pq.ParquetWriter(tmp, schema), result)
@@ -245,17 +246,19 @@ class _CsvWriter:
         self._writer.close()
 
 
-def write_csv(path: Path, study: Study, table: str, result: ExportResult) -> tuple[int, pa.Schema]:
+def write_csv(
+    path: Path, study: Dataset, table: str, result: ExportResult
+) -> tuple[int, pa.Schema]:
     """One CSV file: UTF-8, one header row, a missing value as an empty cell, types as
     `console.export.types.csv_ready` writes them."""
     return _stream(path, study, table, _CsvWriter, result, csv=True)
 
 
-Writer = Callable[[Path, Study, str, ExportResult], tuple[int, pa.Schema]]
+Writer = Callable[[Path, Dataset, str, ExportResult], tuple[int, pa.Schema]]
 
 
 def export_tables(
-    study: Study,
+    study: Dataset,
     folder: Path,
     write: Writer,
     filename: Callable[[str], str],

@@ -22,6 +22,8 @@ import numpy as np
 import pandas as pd
 
 from console.errors import ConsoleError
+from console.store.dataset import read_dataset
+from console.store.tables import individual_rows
 
 Key = tuple[int, int]
 #: The columns of lineage.csv, in order (the first six are the issue's contract with R users).
@@ -123,19 +125,15 @@ class Genealogy:
     @classmethod
     def from_history(cls, history: Sequence[Any]) -> Genealogy:
         """From a strategy's `GenerationRecord`s (a session in progress or just finished)."""
-        from console.store.tables import individual_rows
-
         return cls.from_frame(pd.DataFrame(individual_rows(history)))
 
     @classmethod
     def from_session(cls, session_dir: str | Path) -> Genealogy:
         """From a session folder's `individuals` table (readable while the session runs)."""
-        from console.export import load_study
-
-        study = load_study(session_dir)
-        if len(study.sessions) != 1:
+        dataset = read_dataset(session_dir)
+        if len(dataset.sessions) != 1:
             raise ConsoleError(f"{str(session_dir)!r}: expected one session folder")
-        return cls.from_frame(study.table("individuals"))
+        return cls.from_frame(dataset.table("individuals"))
 
     # -- reading -----------------------------------------------------------------------------
     def generation(self, g: int) -> list[Gene]:

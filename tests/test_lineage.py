@@ -14,7 +14,8 @@ from console_fakes import FakeClock, drive, small_config
 from console.cli import main
 from console.lineage import Genealogy, ancestry_text
 from console.protocol import ExperimentProtocol
-from console.store.tables import individual_rows, to_arrow
+from console.store.rows import individual_rows
+from console.store.tables import to_arrow
 from hmhe.record import GenerationRecord
 
 NAN = float("nan")

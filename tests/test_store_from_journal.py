@@ -21,7 +21,7 @@ from console.export import load_study
 from console.protocol import ExperimentProtocol
 from console.store.from_journal import SOURCE_FILE, SOURCE_JOURNAL, derived_tables
 from console.store.journal import read_journal
-from console.store.tables import TABLES
+from console.store.schema import TABLES
 
 TESTS = Path(__file__).resolve().parent
 

@@ -1,6 +1,6 @@
 """Column types that survive every reader: one declared type per exported column.
 
-Parquet keeps the store's declared types (`console.store.tables.schema`), whatever pandas did on
+Parquet keeps the store's declared types (`console.store.schema.schema`), whatever pandas did on
 the way (an integer column with a null, such as `events.trial`, stays int64; a column that is
 always empty, such as `sessions.reason` in a study with no aborted session, keeps its type
 instead of becoming Arrow's null type). Wall-clock columns are timestamp[us, UTC]; a store
@@ -29,8 +29,8 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from console.store.export_layout import ADDED, JSON_COLUMNS, SEED_COLUMNS, SEED_PREFIX
-from console.store.tables import TIMESTAMP
-from console.store.tables import schema as store_schema
+from console.store.schema import TIMESTAMP
+from console.store.schema import schema as store_schema
 
 #: the sessions table's columns and types
 SESSION_TYPES: dict[str, pa.DataType] = {

@@ -23,7 +23,7 @@ import pandas as pd
 
 from console.errors import ConsoleError
 from console.store.dataset import read_dataset
-from console.store.tables import individual_rows
+from console.store.rows import individual_rows
 
 Key = tuple[int, int]
 #: The columns of lineage.csv, in order (the first six are the issue's contract with R users).

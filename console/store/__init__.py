@@ -32,6 +32,7 @@ from console.store.meta import (
     sessions_dir,
     software_versions,
 )
+from console.store.schema import schema
 from console.store.session_store import SessionStore
 from console.store.sessions import (
     ABORTED,
@@ -43,7 +44,6 @@ from console.store.sessions import (
     SessionEntry,
     iter_sessions,
 )
-from console.store.tables import schema
 
 __all__ = [
     "ABORTED",

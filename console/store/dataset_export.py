@@ -33,8 +33,8 @@ from console.store.export_layout import (
     SIDECARS,
     parse_keyword_filename,
 )
-from console.store.tables import TABLES as STORE_TABLES
-from console.store.tables import schema as store_schema
+from console.store.schema import TABLES as STORE_TABLES
+from console.store.schema import schema as store_schema
 
 _DROP = [c for c in ADDED if c != "session_status"]
 _EXPORTED = (SESSIONS_TABLE, *TABLES)

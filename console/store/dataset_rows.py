@@ -19,8 +19,8 @@ import pyarrow as pa
 from console.store.from_journal import derived_tables
 from console.store.journal import read_journal
 from console.store.meta import JOURNAL
+from console.store.schema import TABLES as STORED_TABLES
 from console.store.sessions import COMPLETE
-from console.store.tables import TABLES as STORED_TABLES
 from console.store.telemetry import telemetry_files
 
 #: The dataset's tables, in the order they are exported: the per-session tables, then telemetry.

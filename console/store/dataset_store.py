@@ -15,8 +15,8 @@ from console.store.dataset_rows import SessionInfo, sessions_frame, tag_arrow, t
 from console.store.dataset_view import Dataset
 from console.store.from_journal import derived_tables
 from console.store.meta import META, sessions_dir
+from console.store.schema import TABLES as STORED_TABLES
 from console.store.sessions import SessionEntry, read_entry, scan_folder
-from console.store.tables import TABLES as STORED_TABLES
 from console.store.telemetry import telemetry_files
 
 

@@ -35,7 +35,8 @@ import pyarrow.parquet as pq
 from console.errors import ConsoleError
 from console.store.journal import read_journal
 from console.store.meta import JOURNAL, META
-from console.store.tables import JOURNAL_BYTES_KEY, TABLES, SessionTables, to_arrow
+from console.store.schema import JOURNAL_BYTES_KEY, TABLES
+from console.store.tables import SessionTables, to_arrow
 
 SOURCE_JOURNAL = "journal"
 SOURCE_FILE = "file"

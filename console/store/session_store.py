@@ -31,7 +31,8 @@ from console.store.meta import (
     software_versions,
     write_meta,
 )
-from console.store.tables import TABLES, ArrowTables
+from console.store.schema import TABLES
+from console.store.tables import ArrowTables
 from console.store.telemetry import PARTS, TelemetryWriter, tidy, trial_key
 
 

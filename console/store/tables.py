@@ -1,42 +1,5 @@
-"""The session's Parquet tables: their columns, types, and how rows are built.
-
-Every table starts with session_id, participant_id, condition, generation; types are fixed here
-(not inferred) so that every session's file has the same schema and all of them read as one
-dataset (`SELECT * FROM 'DATA/sessions/*/trials.parquet'`). Generations and trials count from 0.
-
-trials        one row per rated trial: trial (order in the generation), individual (pool index),
-              started_at / ended_at / rated_at (timestamp[us, UTC]), duration_s (simulated
-              trial time, pauses excluded), wall_duration_s (clock time, pauses excluded),
-              paused_s, ticks, ended_by (participant | time_limit), rating, rating_rt_s (null
-              when not measured: a simulated participant), rating_first_move_s, world_seed, restarts
-              (times the trial was interrupted unrated and run again), then the behaviour
-              features in sim.FEATURE_NAMES order.
-individuals   one row per gene per generation: individual, w00..w27, fitness, fitness_source
-              (manual | estimated), representative (rated this generation), presentation (its
-              trial number, -1 when not rated), rating (null when not rated), som_node, elite,
-              parent_a, parent_b.
-generations   one row per generation: pool_size, n_rated, rated_gene_sd, pool_gene_sd,
-              mean_fitness, max_fitness, mean_rating, max_rating, representative_spread,
-              representative_coverage.
-questionnaire one row per item answer (long format): after_generation (generations finished,
-              1-based, as the participant counted them), instrument, instrument_version, position
-              (order presented), item, item_text, category, score, rt_s (null when not
-              measured), first_move_s, answered_at (timestamp[us, UTC]); only the answers that
-              count (an answer replaced by going back is an events row `answer_replaced`).
-events        the session's timeline: at (timestamp[us, UTC]; null for in-trial world
-              events), trial,
-              t_trial (simulated seconds into the trial), kind (trial_started, contact, sound,
-              charge, trial_ended, rating, rating_retracted (value: the
-              rating retracted), generation_completed, questionnaire_completed, pause,
-              resume, session_completed, ignored_input, answer_replaced), value (contact force
-              N, battery charged, rating, paused seconds, replaced answer), detail (JSON).
-slider        one row per change of a confirmed slider: prompt (rating | item), trial (ratings)
-              or item (questionnaire), change (0, 1, ... in order), t_s (seconds since the prompt
-              appeared), value, key (the key that moved it; "start" is the random first place,
-              see console.tui.widgets.slider), confirmed_at (the answer it led to). Empty for
-              simulated participants.
-telemetry     see console.store.telemetry.
-"""
+"""How the session's table rows are built from its journal records (`SessionTables`), and
+converted to Arrow in the types `console.store.schema` fixes."""
 
 from __future__ import annotations
 
@@ -44,129 +7,17 @@ import json
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import numpy as np
 import pyarrow as pa
 
-#: wall-clock columns: rows give them as ISO 8601 text (`console.store.iso_time`), stored typed
-TIMESTAMP = pa.timestamp("us", tz="UTC")
-KEYS: list[tuple[str, pa.DataType]] = [
-    ("session_id", pa.string()),
-    ("participant_id", pa.string()),
-    ("condition", pa.string()),
-    ("generation", pa.int64()),
-]
-_TRIAL_COLUMNS: list[tuple[str, pa.DataType]] = [
-    ("trial", pa.int64()),
-    ("individual", pa.int64()),
-    ("started_at", TIMESTAMP),
-    ("ended_at", TIMESTAMP),
-    ("rated_at", TIMESTAMP),
-    ("duration_s", pa.float64()),
-    ("wall_duration_s", pa.float64()),
-    ("paused_s", pa.float64()),
-    ("ticks", pa.int64()),
-    ("ended_by", pa.string()),
-    ("rating", pa.float64()),
-    ("rating_rt_s", pa.float64()),
-    ("rating_first_move_s", pa.float64()),
-    ("participant_score", pa.float64()),
-    ("world_seed", pa.int64()),
-    ("restarts", pa.int64()),
-]
-GENOME_LENGTH = 28
-_INDIVIDUAL_COLUMNS: list[tuple[str, pa.DataType]] = [
-    ("individual", pa.int64()),
-    *[(f"w{i:02d}", pa.float64()) for i in range(GENOME_LENGTH)],
-    ("fitness", pa.float64()),
-    ("fitness_source", pa.string()),
-    ("representative", pa.bool_()),
-    ("presentation", pa.int64()),
-    ("rating", pa.float64()),
-    ("som_node", pa.int64()),
-    ("elite", pa.bool_()),
-    ("parent_a", pa.int64()),
-    ("parent_b", pa.int64()),
-]
-_GENERATION_COLUMNS: list[tuple[str, pa.DataType]] = [
-    ("pool_size", pa.int64()),
-    ("n_rated", pa.int64()),
-    ("rated_gene_sd", pa.float64()),
-    ("pool_gene_sd", pa.float64()),
-    ("mean_fitness", pa.float64()),
-    ("max_fitness", pa.float64()),
-    ("mean_rating", pa.float64()),
-    ("max_rating", pa.float64()),
-    ("representative_spread", pa.float64()),
-    ("representative_coverage", pa.float64()),
-]
-_QUESTIONNAIRE_COLUMNS: list[tuple[str, pa.DataType]] = [
-    ("after_generation", pa.int64()),
-    ("instrument", pa.string()),
-    ("instrument_version", pa.string()),
-    ("position", pa.int64()),
-    ("item", pa.string()),
-    ("item_text", pa.string()),
-    ("category", pa.string()),
-    ("score", pa.float64()),
-    ("rt_s", pa.float64()),
-    ("first_move_s", pa.float64()),
-    ("answered_at", TIMESTAMP),
-]
-_SLIDER_COLUMNS: list[tuple[str, pa.DataType]] = [
-    ("prompt", pa.string()),
-    ("trial", pa.int64()),
-    ("item", pa.string()),
-    ("change", pa.int64()),
-    ("t_s", pa.float64()),
-    ("value", pa.float64()),
-    ("key", pa.string()),
-    ("confirmed_at", TIMESTAMP),
-]
-_EVENT_COLUMNS: list[tuple[str, pa.DataType]] = [
-    ("at", TIMESTAMP),
-    ("trial", pa.int64()),
-    ("t_trial", pa.float64()),
-    ("kind", pa.string()),
-    ("value", pa.float64()),
-    ("detail", pa.string()),
-]
-
-
-def feature_names() -> tuple[str, ...]:
-    from sim.features import FEATURE_NAMES
-
-    return tuple(FEATURE_NAMES)
-
-
-def schema(table: str) -> pa.Schema:
-    """The Arrow schema of one table."""
-    body = {
-        "trials": lambda: (
-            _TRIAL_COLUMNS
-            + [(n, pa.float64()) for n in feature_names() if n not in dict(_TRIAL_COLUMNS)]
-        ),
-        "individuals": lambda: _INDIVIDUAL_COLUMNS,
-        "generations": lambda: _GENERATION_COLUMNS,
-        "questionnaire": lambda: _QUESTIONNAIRE_COLUMNS,
-        "events": lambda: _EVENT_COLUMNS,
-        "slider": lambda: _SLIDER_COLUMNS,
-    }[table]()
-    return pa.schema([pa.field(n, t) for n, t in KEYS + body])
-
-
-TABLES: tuple[str, ...] = (
-    "trials",
-    "individuals",
-    "generations",
-    "questionnaire",
-    "events",
-    "slider",
+from console.store.rows import (
+    category_of,
+    first_move_s,
+    generation_rows,
+    individual_rows,
+    optional_float,
+    trial_row,
 )
-
-
-#: Schema metadata key: the journal's size in bytes when the table was written from it. A table
-#: whose stamp equals the journal's size holds exactly what the journal says (it only grows).
-JOURNAL_BYTES_KEY = b"hmhe.journal_bytes"
+from console.store.schema import JOURNAL_BYTES_KEY, TIMESTAMP, schema
 
 
 def to_arrow(
@@ -238,92 +89,6 @@ class ArrowTables:
         return whole
 
 
-def _nan_to_none(v: float) -> float | None:
-    v = float(v)
-    return None if np.isnan(v) else v
-
-
-def individual_rows(history: Sequence[Any]) -> list[dict[str, Any]]:
-    """One row per gene per generation, from the strategy's GenerationRecords."""
-    rows: list[dict[str, Any]] = []
-    for rec in history:
-        g = int(rec.generation)
-        presentation = {int(ind): k for k, ind in enumerate(rec.rated)}
-        rating_of = {int(ind): float(r) for ind, r in zip(rec.rated, rec.ratings, strict=True)}
-        for i, genes in enumerate(np.asarray(rec.genes)):
-            row: dict[str, Any] = {"generation": g, "individual": i}
-            row.update({f"w{j:02d}": float(w) for j, w in enumerate(genes)})
-            row.update(
-                fitness=float(rec.fitness[i]),
-                fitness_source="estimated" if bool(rec.estimated[i]) else "manual",
-                representative=i in presentation,
-                presentation=presentation.get(i, -1),
-                rating=rating_of.get(i),
-                som_node=int(rec.som_node[i]),
-                elite=bool(rec.elite[i]),
-                parent_a=int(rec.parent_a[i]),
-                parent_b=int(rec.parent_b[i]),
-            )
-            rows.append(row)
-    return rows
-
-
-def generation_rows(history: Sequence[Any]) -> list[dict[str, Any]]:
-    """One row per generation, from the strategy's GenerationRecords."""
-    rows = []
-    for rec in history:
-        fitness = np.asarray(rec.fitness, dtype=float)
-        ratings = np.asarray(rec.ratings, dtype=float)
-        rows.append(
-            {
-                "generation": int(rec.generation),
-                "pool_size": int(len(fitness)),
-                "n_rated": int(len(ratings)),
-                "rated_gene_sd": _nan_to_none(rec.rated_gene_sd),
-                "pool_gene_sd": _nan_to_none(rec.pool_gene_sd),
-                "mean_fitness": float(fitness.mean()),
-                "max_fitness": float(fitness.max()),
-                "mean_rating": float(ratings.mean()),
-                "max_rating": float(ratings.max()),
-                "representative_spread": _nan_to_none(rec.representative_spread),
-                "representative_coverage": _nan_to_none(rec.representative_coverage),
-            }
-        )
-    return rows
-
-
-def trial_row(
-    record: Mapping[str, Any],
-    rating: float,
-    rt: float | None,
-    at: str,
-    slider: Sequence[Sequence[Any]] | None = None,
-    participant_score: float | None = None,
-) -> dict[str, Any]:
-    """The trials row of a trial (its journalled `trial_record`) rated `rating` at `at`."""
-    g, k = int(record["generation"]), int(record["trial"])
-    return {
-        "generation": g,
-        "trial": k,
-        "individual": int(record["individual"]),
-        "started_at": record["started_at"],
-        "ended_at": record["ended_at"],
-        "rated_at": at,
-        "duration_s": float(record["duration_s"]),
-        "wall_duration_s": float(record["wall_duration_s"]),
-        "paused_s": float(record["paused_s"]),
-        "ticks": int(record["ticks"]),
-        "ended_by": record["ended_by"],
-        "rating": rating,
-        "rating_rt_s": rt,
-        "rating_first_move_s": first_move_s(slider),
-        "participant_score": participant_score,
-        "world_seed": int(record["world_seed"]),
-        "restarts": int(record["restarts"]),
-        **{name: float(v) for name, v in record["features"].items()},
-    }
-
-
 class SessionTables:
     """The tables' rows, built from journal records in journal order: `apply(record)` for
     each record, live (as it is journalled) and on replay alike, so the tables are a function of
@@ -353,7 +118,7 @@ class SessionTables:
             self.rated_trial(
                 record["trial_record"],
                 float(record["rating"]),
-                _optional(record["rt_s"]),
+                optional_float(record["rt_s"]),
                 record["at"],
                 record.get("slider"),
                 record.get("participant_score"),  # older journals: None
@@ -484,7 +249,7 @@ class SessionTables:
                 "item_text": str(self._items[item_id].text),
                 "category": category_of(self.instrument, item_id),
                 "score": float(record["score"]),
-                "rt_s": _optional(record["rt_s"]),
+                "rt_s": optional_float(record["rt_s"]),
                 "first_move_s": first_move_s(slider),
                 "answered_at": record["at"],
             }
@@ -571,22 +336,3 @@ class SessionTables:
             "events": self.events,
             "slider": self.slider,
         }
-
-
-def category_of(instrument: Any, item_id: str) -> str | None:
-    """The instrument's category (subscale) of an item, None when it has none."""
-    cats = getattr(instrument, "categories", None) or {}
-    for name, ids in cats.items():
-        if item_id in {str(i) for i in ids}:
-            return str(name)
-    return None
-
-
-def _optional(value: Any) -> float | None:
-    """A journalled number that may be null (a response time nobody measured)."""
-    return None if value is None else float(value)
-
-
-def first_move_s(changes: Sequence[Sequence[Any]] | None) -> float | None:
-    """Seconds from the prompt to the slider's first change (None: none was recorded)."""
-    return float(changes[0][0]) if changes else None

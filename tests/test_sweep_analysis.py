@@ -18,8 +18,8 @@ from console.analysis.sweep_cells import (
     rank_cells,
     session_summaries,
     sweep_curves,
-    write_sweep_report,
 )
+from console.analysis.sweep_report import write_sweep_report
 from console.errors import ConsoleError
 from console.sweep.grid import expand_grid, plan_sessions
 from console.sweep.manifest import build_manifest, sweep_dir, write_manifest

@@ -6,7 +6,8 @@ import pandas as pd
 from rich.console import Console
 from rich.table import Table
 
-from console.analysis.report import Analysis, _fmt
+from console.analysis.report_text import fmt_value
+from console.analysis.results import Analysis
 
 
 def rich_table(frame: pd.DataFrame, columns: list[str], title: str) -> Table:
@@ -15,7 +16,7 @@ def rich_table(frame: pd.DataFrame, columns: list[str], title: str) -> Table:
         numeric = pd.api.types.is_numeric_dtype(frame[c].dtype)
         table.add_column(c, justify="right" if numeric else "left", overflow="fold")
     for _, row in frame[columns].iterrows():
-        table.add_row(*(_fmt(row[c]) for c in columns))
+        table.add_row(*(fmt_value(row[c]) for c in columns))
     return table
 
 

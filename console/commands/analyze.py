@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     console = Console()
     print_analysis(analysis, console)
     # A store written by `sweep` also gets each sweep's per-cell report (Fig. 6/7 by grid cell).
-    from console.analysis.sweep_cells import write_sweep_reports
+    from console.analysis.sweep_report import write_sweep_reports
 
     for path in write_sweep_reports(args.data, args.out, console, study):
         if path.suffix == ".md":

@@ -149,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
             f"minute; {per:.1f} s each on its worker)"
         )
     if args.report is not None:
-        from console.analysis.sweep_cells import print_ranking, write_sweep_report
+        from console.analysis.sweep_report import print_ranking, write_sweep_report
 
         _, ranking, files = write_sweep_report(
             prepared.data_dir, args.report, spec.name, rank_by=args.rank_by

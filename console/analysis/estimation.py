@@ -67,10 +67,10 @@ def estimation_pairs(individuals: pd.DataFrame, trials: pd.DataFrame | None = No
         generation = s["generation"].to_numpy(int)
         # first generation at which each genome was rated, after a given one: scan backwards
         rated_at: dict[bytes, list[tuple[int, int]]] = {}
-        for pos in np.flatnonzero(manual):
-            rated_at.setdefault(keys[pos], []).append((generation[pos], pos))
-        found = []
-        for pos in np.flatnonzero(~manual):
+        for pos in np.flatnonzero(manual).tolist():
+            rated_at.setdefault(keys[pos], []).append((int(generation[pos]), pos))
+        found: list[tuple[int, int]] = []
+        for pos in np.flatnonzero(~manual).tolist():
             later = [(g, p) for g, p in rated_at.get(keys[pos], []) if g > generation[pos]]
             if later:
                 found.append((pos, min(later)[1]))
@@ -87,7 +87,7 @@ def estimation_pairs(individuals: pd.DataFrame, trials: pd.DataFrame | None = No
                 m: estimate_fitness(targets, genes[rated_here], ratings_here, method=m)
                 for m in methods
             }
-            for i, (pos, later) in enumerate(here):
+            for i, (pos, rated_pos) in enumerate(here):
                 row = s.iloc[pos]
                 rows.append(
                     {
@@ -96,9 +96,9 @@ def estimation_pairs(individuals: pd.DataFrame, trials: pd.DataFrame | None = No
                         "condition": row["condition"],
                         "generation": int(g),
                         "individual": int(row["individual"]),
-                        "rated_generation": int(generation[later]),
-                        "rated_individual": int(s.iloc[later]["individual"]),
-                        "rating": float(s.iloc[later]["fitness"]),
+                        "rated_generation": int(generation[rated_pos]),
+                        "rated_individual": int(s.iloc[rated_pos]["individual"]),
+                        "rating": float(s.iloc[rated_pos]["fitness"]),
                         f"estimate_{AS_RUN}": float(row["fitness"]),
                         **{f"estimate_{m}": float(recomputed[m][i]) for m in methods},
                     }

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -48,7 +49,7 @@ def _n_text(n: pd.Series) -> str:
 
 
 def _curves(
-    ax,
+    ax: Any,
     summary: pd.DataFrame,
     measure: str,
     marker: str = "o",
@@ -165,7 +166,7 @@ def fig8_plot(by_generation: pd.DataFrame, comparison: pd.DataFrame) -> Figure:
     rows = math.ceil(len(keys) / cols)
     fig = Figure(figsize=(3.4 * cols, 3.0 * rows + 0.4), layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False).ravel()
-    first = {}
+    first: dict[tuple[object, object], pd.Series] = {}
     for _, row in comparison.iterrows():
         first.setdefault((row["instrument"], row["category"]), row)
     for ax, key in zip(axes, keys, strict=False):

@@ -53,7 +53,7 @@ class GroundTruth:
     notes: list[str] = field(default_factory=list)
 
 
-def _cell(meta: dict) -> str:
+def _cell(meta: dict[str, Any]) -> str:
     sweep = meta.get("sweep")
     if isinstance(sweep, dict):
         return f"{sweep.get('sweep', '')}/{sweep.get('cell_id', '')}"
@@ -111,7 +111,7 @@ def rerun_elite_scores(
     meta = session.meta
     config = ExperimentConfig.from_dict(meta["config"])
     length = seconds or min(float(config.protocol.trial_seconds), MAX_ELITE_SECONDS)
-    scores = []
+    scores: list[float] = []
     with World(config.world, seed=int(meta["seed"])) as world:
         steps = max(1, int(round(length / world.control_dt)))
         for rank, genome in enumerate(genes):
@@ -127,7 +127,8 @@ def rerun_elite_scores(
                 for _ in range(steps):
                     snap = world.step(participant.command(snap))
                     snapshots.append(snap)
-                scores.append(participant.score(behaviour_features(snapshots)))
+                score = participant.score(behaviour_features(snapshots))
+                scores.append(float("nan") if score is None else score)
     return float(np.mean(scores))
 
 

@@ -21,6 +21,8 @@ methods and measures (the findings say how many tests there are).
 
 from __future__ import annotations
 
+from typing import Any
+
 import pandas as pd
 
 from console.analysis.generations import generation_measures
@@ -37,7 +39,7 @@ MEASURES = (
 )
 
 
-def method_label(condition: str, overrides: dict | None) -> str:
+def method_label(condition: str, overrides: dict[str, Any] | None) -> str:
     """The method's name: "condition key=value ...", evolution. prefix dropped, cell order."""
     parts = [condition]
     for key, value in (overrides or {}).items():
@@ -56,7 +58,8 @@ def method_measures(
     ].set_index("session_id")
     rows = []
     for s in study.sessions:
-        sweep = s.meta.get("sweep") if isinstance(s.meta.get("sweep"), dict) else {}
+        given = s.meta.get("sweep")
+        sweep: dict[str, Any] = given if isinstance(given, dict) else {}
         rows.append(
             {
                 "session_id": s.session_id,

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -236,7 +237,7 @@ def condition_pairs(conditions: list[str]) -> list[tuple[str, str]]:
 
 
 def compare(
-    scores: pd.DataFrame, keys: list[str], key_values: list[tuple]
+    scores: pd.DataFrame, keys: list[str], key_values: Sequence[tuple[object, ...]]
 ) -> list[dict[str, object]]:
     """Paired tests of `scores` (participant_id, condition, value and KEYS) for each value of
     KEYS in KEY_VALUES and each condition pair, Holm-corrected over the rows of one pair (one

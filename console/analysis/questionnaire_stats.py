@@ -195,7 +195,9 @@ def fig8_questionnaire(questionnaire: pd.DataFrame) -> Fig8:
         rows.extend(block)
         for a, b in {(r["condition_a"], r["condition_b"]) for r in block if r["condition_b"]}:
             n_pairs = max(
-                r["n_pairs"] for r in block if (r["condition_a"], r["condition_b"]) == (a, b)
+                int(str(r["n_pairs"]))
+                for r in block
+                if (r["condition_a"], r["condition_b"]) == (a, b)
             )
             if n_pairs < 2:
                 notes.append(
@@ -211,7 +213,7 @@ def fig8_questionnaire(questionnaire: pd.DataFrame) -> Fig8:
         untestable = [
             labels[str(r["category"])]
             for r in block
-            if r["condition_b"] and r["n_pairs"] >= 2 and not r["testable"]
+            if r["condition_b"] and int(str(r["n_pairs"])) >= 2 and not r["testable"]
         ]
         if untestable:
             notes.append(

@@ -58,7 +58,7 @@ class SweepData:
 
     @property
     def common_seeds(self) -> bool:
-        return self.manifest.spec.get("seeding", "common") == "common"
+        return bool(self.manifest.spec.get("seeding", "common") == "common")
 
 
 def list_sweeps(data: str | Path) -> list[str]:

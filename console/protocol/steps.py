@@ -12,13 +12,17 @@ from typing import Any
 
 import numpy as np
 
+from console.store.sessions import ABORTED, COMPLETE, INTERRUPTED, RUNNING, UNFINISHED
+
 Clock = Callable[[], float]
 
-STATUS_RUNNING = "running"
-STATUS_INTERRUPTED = "interrupted"
-STATUS_ABORTED = "aborted"
-STATUS_COMPLETE = "complete"
-RESUMABLE = (STATUS_RUNNING, STATUS_INTERRUPTED, STATUS_ABORTED)
+# The statuses are the store's (declared once, in console.store.sessions).
+STATUS_RUNNING = RUNNING
+STATUS_INTERRUPTED = INTERRUPTED
+STATUS_ABORTED = ABORTED
+STATUS_COMPLETE = COMPLETE
+RESUMABLE = UNFINISHED
+
 
 ENDED_BY_PARTICIPANT = "participant"
 ENDED_BY_TIME_LIMIT = "time_limit"

@@ -21,12 +21,14 @@ methods and measures (the findings say how many tests there are).
 
 from __future__ import annotations
 
+from typing import Any
+
 import pandas as pd
 
 from console.analysis.generations import generation_measures
 from console.analysis.ground_truth import ground_truth
 from console.analysis.paired import paired_tests
-from console.export.study import Study
+from console.store.dataset import Dataset
 
 MEASURES = (
     "final_elite_score",
@@ -37,7 +39,7 @@ MEASURES = (
 )
 
 
-def method_label(condition: str, overrides: dict | None) -> str:
+def method_label(condition: str, overrides: dict[str, Any] | None) -> str:
     """The method's name: "condition key=value ...", evolution. prefix dropped, cell order."""
     parts = [condition]
     for key, value in (overrides or {}).items():
@@ -46,7 +48,7 @@ def method_label(condition: str, overrides: dict | None) -> str:
 
 
 def method_measures(
-    study: Study, *, trials_per_elite: int = 1, seconds: float | None = None
+    study: Dataset, *, trials_per_elite: int = 1, seconds: float | None = None
 ) -> pd.DataFrame:
     """One row per session: method, subject, participant and `MEASURES`."""
     truth = ground_truth(study, trials_per_elite=trials_per_elite, seconds=seconds).sessions
@@ -56,7 +58,8 @@ def method_measures(
     ].set_index("session_id")
     rows = []
     for s in study.sessions:
-        sweep = s.meta.get("sweep") if isinstance(s.meta.get("sweep"), dict) else {}
+        given = s.meta.get("sweep")
+        sweep: dict[str, Any] = given if isinstance(given, dict) else {}
         rows.append(
             {
                 "session_id": s.session_id,

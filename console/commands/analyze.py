@@ -45,13 +45,13 @@ def run(args: argparse.Namespace) -> int:
     from console.analysis import analyze_study
     from console.analysis.terminal import print_analysis
     from console.errors import ConsoleError
-    from console.export.exported import load_any
+    from console.store.dataset import read_dataset
 
     if not math.isfinite(args.band) or args.band < 0:
         raise ConsoleError(f"--band must be a non-negative number of m/s, got {args.band}")
     if args.elite_trials < 0:
         raise ConsoleError(f"--elite-trials must be 0 or more, got {args.elite_trials}")
-    study = load_any(args.data)  # a store, or an export a collaborator was sent
+    study = read_dataset(args.data)  # a store, or an export a collaborator was sent
     analysis = analyze_study(
         study,
         args.out,
@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     console = Console()
     print_analysis(analysis, console)
     # A store written by `sweep` also gets each sweep's per-cell report (Fig. 6/7 by grid cell).
-    from console.analysis.sweep_cells import write_sweep_reports
+    from console.analysis.sweep_report import write_sweep_reports
 
     for path in write_sweep_reports(args.data, args.out, console, study):
         if path.suffix == ".md":

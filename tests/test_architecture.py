@@ -59,7 +59,6 @@ def test_the_cores_import_nothing_forbidden() -> None:
 
 # The circles the move found; each goes with the work that removes it (issue 19), none may join.
 KNOWN_CIRCLES = [
-    ["console.protocol.experiment", "console.protocol.replay"],
     ["console.tui.monitor.app", "console.tui.monitor.mirror_screen"],
     ["questionnaires.instrument", "questionnaires.loader"],
 ]

@@ -22,6 +22,8 @@ from collections.abc import Sequence
 from typing import Any
 
 IGNORED_INPUT = "ignored_input"
+#: Times within this of a limit count as reaching it (float sums of control steps).
+TIME_EPS = 1e-9
 
 
 def slider_changes(changes: Sequence[Sequence[Any]] | None, prompt_clock: float) -> list[list[Any]]:
@@ -34,3 +36,28 @@ def slider_changes(changes: Sequence[Sequence[Any]] | None, prompt_clock: float)
             raise ValueError(f"slider change {entry!r}: times and values must be finite")
         out.append([round(max(0.0, at - prompt_clock), 6), value, str(key)])
     return out
+
+
+def check_finite(value: Any, name: str) -> float:
+    """A front end's number as a float (ValueError unless finite: its bug, not a key)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{name}: must be finite, got {value!r}")
+    return v
+
+
+def check_unit(value: Any, name: str) -> float:
+    v = check_finite(value, name)
+    if not 0.0 <= v <= 1.0:
+        raise ValueError(f"{name}: must be in [0, 1], got {v}")
+    return v
+
+
+def check_nonnegative(value: Any, name: str) -> float:
+    v = check_finite(value, name)
+    if v < 0:
+        raise ValueError(f"{name}: must be >= 0, got {v}")
+    return v

@@ -23,8 +23,6 @@ class Administration:
     instrument: Any  # questionnaires.Instrument
     items: tuple[Any, ...]  # in presentation order
     answers: dict[str, float] = field(default_factory=dict)  # in answering order
-    item_clock: float = 0.0  # when the item now asked was shown (response times)
-    paused_s: float = 0.0
     visits: int = 0  # items shown so far (answers and goings back): the step's identity
     # A weighted instrument's pairwise comparisons, asked after its items (NASA-TLX).
     pairs: tuple[tuple[str, str], ...] = ()
@@ -36,7 +34,6 @@ class Administration:
         generation: int,
         instrument: Any,
         order: list[str],
-        item_clock: float,
         pairs: list[tuple[str, str]] | None = None,
     ) -> Administration:
         by_id = {str(item.id): item for item in instrument.items}
@@ -44,7 +41,6 @@ class Administration:
             generation=generation,
             instrument=instrument,
             items=tuple(by_id[i] for i in order),
-            item_clock=item_clock,
             pairs=tuple((str(a), str(b)) for a, b in pairs or ()),
         )
 

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from console.errors import ConsoleError
 from console.store.sessions import ABORTED, COMPLETE, INTERRUPTED, RUNNING, UNFINISHED
 
 Clock = Callable[[], float]
@@ -75,6 +76,10 @@ def comparison_step_id(generation: int, position: int) -> str:
 
 class ProtocolError(RuntimeError):
     """A front end called the protocol out of order (a programming error, not bad input)."""
+
+
+class RefusedAction(ConsoleError):
+    """An experimenter's action the protocol cannot take now (said in one line)."""
 
 
 @dataclass(frozen=True)

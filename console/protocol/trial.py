@@ -4,9 +4,13 @@ the journal keeps of it (the `trial_record` of its rating)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from console.protocol.steps import TrialStep
+from sim.types import Snapshot
+
+if TYPE_CHECKING:
+    from console.store.telemetry import TelemetryWriter
 
 
 @dataclass
@@ -17,15 +21,15 @@ class TrialRecording:
     started_clock: float
     started_at: str
     paused_s: float = 0.0
-    snapshots: list[Any] = field(default_factory=list)
+    snapshots: list[Snapshot] = field(default_factory=list)
     last_t: float = 0.0
     prev_contact: bool = False
     prev_sound: bool = False
     prev_charge: bool = False
     world_events: list[list[Any]] = field(default_factory=list)
-    telemetry: Any = None  # console.store.telemetry.TelemetryWriter, or None
+    telemetry: TelemetryWriter | None = None
 
-    def tick(self, snapshot: Any) -> None:
+    def tick(self, snapshot: Snapshot) -> None:
         """Keep one control tick: its snapshot, its telemetry row, its world-event onsets."""
         self.snapshots.append(snapshot)
         self.last_t = float(snapshot.t)
@@ -33,7 +37,7 @@ class TrialRecording:
             self.telemetry.append(snapshot)
         self._note_world_events(snapshot)
 
-    def _note_world_events(self, snap: Any) -> None:
+    def _note_world_events(self, snap: Snapshot) -> None:
         ev = snap.events
         contact, sound, charge = bool(ev.contact), bool(ev.sound), bool(ev.charge)
         # Onsets only: a held button or a lasting contact is one event.

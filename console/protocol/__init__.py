@@ -67,15 +67,22 @@ session_id, participant_id, condition, generation, trial and individual. Rows ar
 row groups of `protocol.telemetry_row_group` ticks, so memory stays flat whatever the trial length.
 
 Where each part lives, so each can be read alone:
-- `console.protocol.experiment`: the live rules (`ExperimentProtocol`).
-- `console.protocol.replay`: the replay of the journal that `reopen` uses.
-- `console.protocol.input`: the stale-input rule's record kind and the slider history's form
-  (the table rows come from journalled records in `console.store.tables.SessionTables`).
+- `console.protocol.state`: the session's state (`SessionState`) and the fold of one journal
+  record into it, the only thing that changes it, live and on replay alike.
+- `console.protocol.replay`: the fold of a whole journal that `reopen` starts from.
+- `console.protocol.moment`: what only the running process holds (the trial being recorded, the
+  prompts' clocks, telemetry files).
+- `console.protocol.core`, `stale_input`, `questionnaire_rules`, `trial_rules`, `interruptions`:
+  the rules, each layer on the one before; `console.protocol.experiment`: `ExperimentProtocol`
+  and its lifecycle (create, reopen, close).
+- `console.protocol.input`: the stale-input rule's record kind, the slider history's form and
+  the checks of a front end's numbers (the table rows come from journalled records in
+  `console.store.tables.SessionTables`).
 - `console.protocol.trial`: one trial as it is recorded (ticks, world events, its record).
 - `console.protocol.steps`: the steps a front end is given, statuses and record kinds.
 """
 
-from console.protocol.experiment import ExperimentProtocol, RefusedAction
+from console.protocol.experiment import ExperimentProtocol
 from console.protocol.steps import (
     ENDED_BY_PARTICIPANT,
     ENDED_BY_TIME_LIMIT,
@@ -90,6 +97,7 @@ from console.protocol.steps import (
     ProtocolError,
     QuestionnaireStep,
     RatingStep,
+    RefusedAction,
     SessionDone,
     Step,
     TrialStep,

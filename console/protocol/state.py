@@ -305,3 +305,7 @@ def strategy_fields(strategy: EvolutionStrategy, journalled: int) -> dict[str, A
         "strategy_state": {k: v for k, v in state.items() if k != "history"},
         "history_added": added,
     }
+
+
+#: Kinds that move the session on (each folded by its own rule above).
+FOLDED_KINDS = frozenset(_FOLDS)

@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 
-import hmhe
 from console.config import ExperimentConfig, check_condition
 from console.errors import ConsoleError
 from console.ids import check_participant_id, check_session_id
@@ -89,7 +88,7 @@ class ExperimentProtocol(Interruptions):
         }
         store = SessionStore.create(data_dir, session_id, meta, now=now)
         proto = cls(store, config, clock=clock, wall_clock=wall_clock, instrument=instrument)
-        strategy = hmhe.make_strategy(
+        strategy = proto.state.strategy_factory.make_strategy(
             condition, config.evolution_for(condition), derive_seed(seed, "evolution")
         )
         strategy.ask()  # the first selection is part of the journalled state

@@ -17,7 +17,8 @@ from __future__ import annotations
 from typing import Any
 
 from questionnaires.errors import InstrumentError
-from questionnaires.instrument import Instrument, Item
+from questionnaires.instrument import Instrument
+from questionnaires.item import Item
 from questionnaires.loader import available, load, parse
 from questionnaires.rules import (
     RAW_TLX,

@@ -198,7 +198,7 @@ def _weight_matrix(
     if unknown:
         raise ValueError(f"weights: unknown subscale {unknown[0]!r}")
     table = table.reindex(index=index, columns=names)
-    w = table.to_numpy(dtype=float)
+    w: np.ndarray = table.to_numpy(dtype=float)
     for row, values in zip(table.index, w, strict=True):
         if np.isnan(values).all():
             continue  # no comparisons for this administration: weighted score missing

@@ -3,64 +3,17 @@
 from __future__ import annotations
 
 import json
-import math
-import numbers
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from questionnaires.item import Item
 from questionnaires.rules import ScoringRule, check_weights, weights_from_comparisons
+from questionnaires.spec import instrument_fields
 
 Answers = Sequence[float] | Mapping[str, float] | np.ndarray
-
-
-@dataclass(frozen=True)
-class Item:
-    """One item: what the participant reads and the scale they answer on.
-
-    `min`/`max` are the scale's end points (what a simulated participant answers within);
-    `min_label`/`max_label` the words at those ends; `step` the granularity a form offers
-    (None: continuous). `reverse` marks a reverse-keyed item (scored as min + max - answer).
-    """
-
-    id: str
-    text: str
-    min: float
-    max: float
-    min_label: str = ""
-    max_label: str = ""
-    step: float | None = None
-    reverse: bool = False
-
-    @property
-    def labels(self) -> tuple[str, str]:
-        return (self.min_label, self.max_label)
-
-    def check(self, value: Any) -> float:
-        """The answer as a float, or ValueError naming this item."""
-        if value is None:
-            raise ValueError(f"item {self.id!r} has no answer")
-        if isinstance(value, np.generic):
-            value = value.item()  # so messages show 101, not np.int64(101)
-        if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
-            raise ValueError(f"item {self.id!r}: answer {value!r} is not a number")
-        v = float(value)
-        if math.isnan(v):
-            raise ValueError(f"item {self.id!r}: answer is NaN")
-        if not self.min <= v <= self.max:
-            raise ValueError(
-                f"item {self.id!r}: answer {value!r} is outside its scale {self.min}..{self.max}"
-            )
-        return v
-
-    def snap(self, value: float) -> float:
-        """`value` rounded to the nearest step and clipped to the scale (as a form shows it)."""
-        v = min(max(float(value), self.min), self.max)
-        if self.step is None:
-            return v
-        return min(self.min + round((v - self.min) / self.step) * self.step, self.max)
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,13 +44,16 @@ class Instrument:
     # The file's content as canonical JSON: immutable, and what `digest` hashes.
     spec_json: str = field(default="{}", repr=False)
 
+    @classmethod
+    def from_spec(cls, data: Mapping[str, Any], source: str) -> Instrument:
+        """An instrument from the parsed content of a file; `source` names it in errors."""
+        return cls(**instrument_fields(data, source))
+
     def __post_init__(self) -> None:
         index = {item.id: i for i, item in enumerate(self.items)}
         category = {i: name for name, ids in self.category_items for i in ids}
         object.__setattr__(self, "_index", index)
         object.__setattr__(self, "_category", category)
-
-    # -- structure ----------------------------------------------------------------------------
 
     @property
     def item_ids(self) -> list[str]:
@@ -120,8 +76,9 @@ class Instrument:
 
     def category_of(self, item_id: str) -> str:
         """The one category `item_id` belongs to (the rules make categories a partition)."""
+        category: dict[str, str] = self._category  # type: ignore[attr-defined]
         try:
-            return self._category[item_id]  # type: ignore[attr-defined]
+            return category[item_id]
         except KeyError:
             raise KeyError(f"{self.id} has no item {item_id!r}") from None
 
@@ -136,8 +93,6 @@ class Instrument:
     def pairwise_comparisons(self) -> list[tuple[str, str]]:
         """The pairs a participant compares for weighted scoring ([] if the rule has none)."""
         return self.rule.pairs() if self.rule.weighted else []  # type: ignore[attr-defined]
-
-    # -- answers and scores --------------------------------------------------------------------
 
     def validate_answers(self, answers: Answers) -> dict[str, float]:
         """Answers as {item id: float} in item order; ValueError naming the first bad item.
@@ -224,7 +179,8 @@ class Instrument:
 
         For keeping the exact instrument (items, key, scales) beside the data it scored.
         """
-        return json.loads(self.spec_json)
+        spec: dict[str, Any] = json.loads(self.spec_json)
+        return spec
 
     def with_categories(
         self, categories: Mapping[str, Sequence[str]], version: str | None = None
@@ -234,8 +190,6 @@ class Instrument:
         The key is validated as a file's would be. Give a new `version` if its scores will be
         stored: the version is what tells keys apart in the data.
         """
-        from questionnaires.loader import parse
-
         spec = self.to_dict()
         spec["categories"] = [
             {"name": name, "label": dict(self.category_labels).get(name, name), "items": list(ids)}
@@ -243,7 +197,7 @@ class Instrument:
         ]
         if version is not None:
             spec["version"] = version
-        return parse(spec, f"{self.origin or self.id} (with another key)")
+        return Instrument.from_spec(spec, f"{self.origin or self.id} (with another key)")
 
     def response_rows(
         self, answers: Answers, rt_s: Sequence[float] | None = None

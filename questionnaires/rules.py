@@ -39,7 +39,8 @@ def category_sums(x: np.ndarray, member: np.ndarray) -> np.ndarray:
 
     Not a matrix product: 0 x NaN is NaN, and a missing item must not spoil other categories.
     """
-    return np.where(member[None, :, :], x[:, :, None], 0.0).sum(axis=1)
+    sums: np.ndarray = np.where(member[None, :, :], x[:, :, None], 0.0).sum(axis=1)
+    return sums
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,7 +91,8 @@ class CategoryMean(ScoringRule):
     name: ClassVar[str] = "category-mean"
 
     def score_matrix(self, x: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
-        return category_sums(x, self.member) / self.member.sum(axis=0)
+        means: np.ndarray = category_sums(x, self.member) / self.member.sum(axis=0)
+        return means
 
 
 @dataclass(frozen=True, eq=False)

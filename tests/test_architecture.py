@@ -58,10 +58,7 @@ def test_the_cores_import_nothing_forbidden() -> None:
 
 
 # The circles the move found; each goes with the work that removes it (issue 19), none may join.
-KNOWN_CIRCLES = [
-    ["console.tui.monitor.app", "console.tui.monitor.mirror_screen"],
-    ["questionnaires.instrument", "questionnaires.loader"],
-]
+KNOWN_CIRCLES: list[list[str]] = []
 
 
 def test_no_import_circle_anywhere() -> None:

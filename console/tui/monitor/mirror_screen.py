@@ -9,9 +9,10 @@ whenever the session's generations table changes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from types import SimpleNamespace
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol, cast
 
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -24,17 +25,24 @@ from console.live.format import describe
 from console.live.session_rows import SessionRow, session_row
 from console.live.status import snapshot_from_dict
 from console.render.plot import Series
+from console.render.terminal_caps import TerminalCaps
 from console.render.world_geometry import world_geometry
 from console.tui.widgets.arena_view import ArenaView
 from console.tui.widgets.line_plot import LinePlot
 
-if TYPE_CHECKING:
-    from console.tui.monitor.app import MonitorApp
-
 KEYS = ("p pause/resume", "x abort", "r retract rating", "escape back", "q quit")
 
 
-class MirrorScreen(Screen):
+class MirrorHost(Protocol):
+    """What the screen needs of the app that shows it (the monitor's `MonitorApp`)."""
+
+    caps: TerminalCaps
+    dot: str
+    row_options: dict[str, float]
+    wall_clock: Callable[[], float]
+
+
+class MirrorScreen(Screen[None]):
     """The session in FOLDER, refreshed by the app's timer (`refresh_row`)."""
 
     BINDINGS = [
@@ -51,8 +59,8 @@ class MirrorScreen(Screen):
         self._curves_mtime: float | None = None
 
     @property
-    def monitor(self) -> MonitorApp:
-        return self.app  # type: ignore[return-value]
+    def monitor(self) -> MirrorHost:
+        return cast(MirrorHost, self.app)
 
     def compose(self) -> ComposeResult:
         yield Static("", id="mirror-status", markup=False)
@@ -73,7 +81,13 @@ class MirrorScreen(Screen):
 
     def refresh_row(self) -> None:
         """Read the session's files again and redraw what changed."""
-        row = session_row(self.folder, self.monitor.wall_clock(), **self.monitor.row_options)
+        options = self.monitor.row_options
+        row = session_row(
+            self.folder,
+            self.monitor.wall_clock(),
+            idle_after_s=options["idle_after_s"],
+            stale_s=options["stale_s"],
+        )
         if row is None:
             self.query_one("#mirror-status", Static).update(f"{self.folder.name}: unreadable")
             return
@@ -106,6 +120,8 @@ class MirrorScreen(Screen):
         self._arena.show(snapshot)
 
     def _show_curves(self) -> None:
+        # Here, not at the top: console.analysis costs about a second to import, and the
+        # monitor's table must come up at once.
         from console.analysis.session_summary import SessionSummary
 
         table = self.folder / "generations.parquet"

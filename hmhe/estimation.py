@@ -64,6 +64,27 @@ def estimate_fitness(
     the normaliser over the rated genes l), the weight is α_ik = 1 - d_ik / Σ_l d_il, which is
     what is computed here: the decision sits in this function and nowhere else.
     """
+    genes, rated_genes, ratings = _checked(genes, rated_genes, ratings)
+    d = cdist(genes, rated_genes)
+    if method == "paper" or method == "paper-literal":
+        return _paper(d, ratings, literal=method == "paper-literal")
+    if method == "idw":
+        return _idw(d, ratings, power)
+    if method == "knn":
+        return _knn(d, ratings, k)
+    if method == "gaussian":
+        return _gaussian(d, rated_genes, ratings, bandwidth)
+    if method == "gp":
+        kriging = fit_kriging(rated_genes, ratings, length_scale=length_scale, noise=noise)
+        estimates: np.ndarray = kriging.predict(genes)[0]
+        return estimates
+    raise ValueError(f"estimator: must be one of {', '.join(ESTIMATORS)}, got {method!r}")
+
+
+def _checked(
+    genes: np.ndarray, rated_genes: np.ndarray, ratings: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three inputs as float arrays (M, D), (n, D), (n,); ValueError when they disagree."""
     genes = np.atleast_2d(np.asarray(genes, dtype=float))
     rated_genes = np.atleast_2d(np.asarray(rated_genes, dtype=float))
     ratings = np.asarray(ratings, dtype=float).ravel()
@@ -78,39 +99,50 @@ def estimate_fitness(
         )
     if not np.all(np.isfinite(ratings)):
         raise ValueError("ratings: must be finite")
-    d = cdist(genes, rated_genes)
+    return genes, rated_genes, ratings
+
+
+def _paper(d: np.ndarray, ratings: np.ndarray, literal: bool) -> np.ndarray:
+    """Eq. 1-2, normalised or (`literal`) as printed; see `estimate_fitness`."""
     n = ratings.size
-    if method == "paper" or method == "paper-literal":
-        total = d.sum(axis=1, keepdims=True)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            alpha = np.where(total > 0, 1.0 - d / total, 1.0 - 1.0 / n)
-        if method == "paper-literal":
-            return alpha @ ratings
-        if n == 1:
-            return np.full(len(genes), ratings[0])
-        return (alpha @ ratings) / alpha.sum(axis=1)
-    if method == "idw":
-        exact = d == 0
-        with np.errstate(divide="ignore"):
-            w = np.where(exact.any(axis=1, keepdims=True), exact.astype(float), d**-power)
-        return (w @ ratings) / w.sum(axis=1)
-    if method == "knn":
-        kk = min(int(k), n)
-        nearest = np.argsort(d, axis=1, kind="stable")[:, :kk]
-        return ratings[nearest].mean(axis=1)
-    if method == "gaussian":
-        if bandwidth is None:
-            between = pdist(rated_genes)
-            med = float(np.median(between)) if between.size else 0.0
-            bandwidth = med if med > 0 else 1.0
-        d2 = d * d
-        w = np.exp(-(d2 - d2.min(axis=1, keepdims=True)) / (2.0 * bandwidth * bandwidth))
-        return (w @ ratings) / w.sum(axis=1)
-    if method == "gp":
-        return fit_kriging(rated_genes, ratings, length_scale=length_scale, noise=noise).predict(
-            genes
-        )[0]
-    raise ValueError(f"estimator: must be one of {', '.join(ESTIMATORS)}, got {method!r}")
+    total = d.sum(axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        alpha = np.where(total > 0, 1.0 - d / total, 1.0 - 1.0 / n)
+    if literal:
+        summed: np.ndarray = alpha @ ratings
+        return summed
+    if n == 1:
+        return np.full(d.shape[0], ratings[0])
+    weighted: np.ndarray = (alpha @ ratings) / alpha.sum(axis=1)
+    return weighted
+
+
+def _idw(d: np.ndarray, ratings: np.ndarray, power: float) -> np.ndarray:
+    exact = d == 0
+    with np.errstate(divide="ignore"):
+        w = np.where(exact.any(axis=1, keepdims=True), exact.astype(float), d**-power)
+    estimates: np.ndarray = (w @ ratings) / w.sum(axis=1)
+    return estimates
+
+
+def _knn(d: np.ndarray, ratings: np.ndarray, k: int) -> np.ndarray:
+    kk = min(int(k), ratings.size)
+    nearest = np.argsort(d, axis=1, kind="stable")[:, :kk]
+    estimates: np.ndarray = ratings[nearest].mean(axis=1)
+    return estimates
+
+
+def _gaussian(
+    d: np.ndarray, rated_genes: np.ndarray, ratings: np.ndarray, bandwidth: float | None
+) -> np.ndarray:
+    if bandwidth is None:
+        between = pdist(rated_genes)
+        med = float(np.median(between)) if between.size else 0.0
+        bandwidth = med if med > 0 else 1.0
+    d2 = d * d
+    w = np.exp(-(d2 - d2.min(axis=1, keepdims=True)) / (2.0 * bandwidth * bandwidth))
+    estimates: np.ndarray = (w @ ratings) / w.sum(axis=1)
+    return estimates
 
 
 def rescale_to_ratings(estimates: np.ndarray, ratings: np.ndarray) -> np.ndarray:
@@ -125,4 +157,5 @@ def rescale_to_ratings(estimates: np.ndarray, ratings: np.ndarray) -> np.ndarray
     if estimates.size < 2 or spread == 0:
         return estimates.copy()
     z = (estimates - estimates.mean()) / spread
-    return np.clip(ratings.mean() + z * ratings.std(), 0.0, 1.0)
+    rescaled: np.ndarray = np.clip(ratings.mean() + z * ratings.std(), 0.0, 1.0)
+    return rescaled

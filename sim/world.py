@@ -39,11 +39,9 @@ Decisions where the paper is silent:
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import operator
-from collections.abc import Callable, Sequence
-from typing import TypeVar
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -52,6 +50,8 @@ from sim.arena import build_arena
 from sim.bullet import OwnedClient
 from sim.bullet import pybullet as p
 from sim.config import WorldConfig
+from sim.contacts import NO_CONTACT, tick_contacts
+from sim.fast_records import new_events, new_sensors, new_snapshot, robot_state
 from sim.motor_agent import AGENTS, MotorAgentNetwork
 from sim.robot import (
     ALL_JOINTS,
@@ -62,18 +62,15 @@ from sim.robot import (
     place_robot,
 )
 from sim.sensors import (
-    BUMP_SIDES,
     SELF_GROUP,
     NetworkInputs,
     Sonar,
-    bump_sides,
     ear_intensities,
 )
-from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
+from sim.types import Events, HumanCommand, Sensors, Snapshot
 
 _VEHICLE_IDX = [AGENTS.index(a) for a in ("vehicle_x", "vehicle_y", "vehicle_rotate")]
 _GAP_MARGIN = 0.02  # m, beyond Bullet's contact threshold
-T = TypeVar("T")
 
 
 class World(OwnedClient):
@@ -140,13 +137,9 @@ class World(OwnedClient):
         self.human_id = self.robot_id = -1
         self.wall_ids: list[int] = []
 
-    # --- lifecycle -------------------------------------------------------------------------
-
     @property
     def control_dt(self) -> float:
         return self.config.control_dt
-
-    # --- trial -----------------------------------------------------------------------------
 
     def reset(self, genome: np.ndarray, trial_seed: int | None = None) -> Snapshot:
         """Start a trial of the program robot with `genome` (28 weights, `CONNECTIONS` order)."""
@@ -179,8 +172,8 @@ class World(OwnedClient):
         self._applied = [0.0] * len(AGENTS)
         human, robot = self._joint_states(c)
         self._head = [robot[3][0], robot[4][0], robot[5][0]]  # HEAD_JOINTS
-        self._human, self._robot = _state(human, 1.0), _state(robot, self.battery)
-        sensors, self._inputs = self._sense(_IDLE, [0.0] * 4)
+        self._human, self._robot = robot_state(human, 1.0), robot_state(robot, self.battery)
+        sensors, self._inputs = self._sense(c, _IDLE, [0.0] * 4)
         return self._snapshot(_IDLE, sensors, Events())
 
     def step(self, command: HumanCommand | None = None) -> Snapshot:
@@ -201,7 +194,38 @@ class World(OwnedClient):
             theta = network.theta.tolist()
         self._applied = theta
         eye_l, eye_r, neck, vx, vy, w = theta  # AGENTS order
-        # One motor command per robot and tick. The program robot's base is velocity-controlled
+        self._command_motors(c, cmd, [0.0, 0.0, 0.0, neck, eye_l, eye_r], vx, vy, w)
+        pair, final, sample_dt = self._advance_physics(c)
+        bump, peak, impulse, contact = NO_CONTACT
+        if pair or final:
+            bump, peak, impulse, contact = tick_contacts(
+                pair, final, self._robot.yaw, sample_dt, self._bump_threshold, self.human_id
+            )
+
+        human, robot = self._joint_states(c)
+        head = [robot[3][0], robot[4][0], robot[5][0]]  # HEAD_JOINTS
+        self._drain(vx, vy, w, head, dt)
+        self._head = head
+        self._human = robot_state(human, 1.0)
+        charged = 0.0
+        if cmd.charge and self._gun_reaches(robot[0][0], robot[1][0]):
+            charged = min(self._charge_per_tick, 1.0 - self.battery)
+            self.battery += charged
+        self._robot = robot_state(robot, self.battery)
+        self.tick += 1
+        sensors, self._inputs = self._sense(c, cmd, bump)
+        if pair or final or cmd.sound or cmd.charge:
+            events = new_events(cmd.sound, cmd.charge, charged, contact, peak, impulse)
+        else:  # nothing happened: every field at its default (Events is frozen, so shared)
+            events = _QUIET
+        return self._snapshot(cmd, sensors, events)
+
+    def _command_motors(
+        self, c: int, cmd: HumanCommand, head: list[float], vx: float, vy: float, w: float
+    ) -> None:
+        """One motor command per robot for the tick: the participant's `cmd`, and the program
+        robot's vehicle (vx, vy, w) and head targets (`head`, in `ALL_JOINTS` order)."""
+        # The program robot's base is velocity-controlled
         # and its head position-controlled in one POSITION_CONTROL call: with position gain 0
         # Bullet's joint motor is exactly the velocity motor VELOCITY_CONTROL sets (its target
         # velocity with gain 1), so the physics is the same, one call cheaper. The tick's
@@ -224,7 +248,7 @@ class World(OwnedClient):
             self.robot_id,
             ALL_JOINTS,
             p.POSITION_CONTROL,
-            [0.0, 0.0, 0.0, neck, eye_l, eye_r],
+            head,
             [*self._world_velocity(self._robot.yaw, vx, vy, w), 0.0, 0.0, 0.0],
             self._robot_forces,
             self._robot_kp,
@@ -232,6 +256,12 @@ class World(OwnedClient):
             c,
         )
 
+    def _advance_physics(
+        self, c: int
+    ) -> tuple[list[Sequence[tuple[Any, ...]]], tuple[tuple[Any, ...], ...], float]:
+        """Run the tick's physics steps: the robot-robot contact points of each step read
+        (`pair`), the program robot's contacts at the end (`final`), and the time each sample
+        of `pair` stands for."""
         # Contacts with the other robot are read at every physics step (force feedback needs
         # the impulse, and an impact's peak lasts a step or two), unless it is out of reach
         # this tick or `contact_sampling` is "tick"; contacts with the walls only at the end of
@@ -239,7 +269,7 @@ class World(OwnedClient):
         # until the command changes. The last step's pair is filtered from that end-of-tick
         # read (the same points), which is skipped when the robot can touch nothing.
         robot_id, human_id = self.robot_id, self.human_id
-        pair: list[tuple] = []
+        pair: list[Sequence[tuple[Any, ...]]] = []
         sample_dt = self._physics_dt
         partner = self._partner_within_reach()
         step_physics = p.stepSimulation
@@ -253,34 +283,14 @@ class World(OwnedClient):
         else:
             for _ in range(self._substeps):
                 step_physics(c)
-        final: tuple = ()
+        final: tuple[tuple[Any, ...], ...] = ()
         if partner or self._walls_within_reach():
             final = p.getContactPoints(robot_id, -1, BODY, -2, c)  # bodyB -1, linkIndexB -2: any
         if partner:
             pair.append([pt for pt in final if pt[2] == human_id and pt[4] == BODY])
         if not self._sample_steps:
-            sample_dt = dt
-        bump, peak, impulse, contact = _NO_CONTACT
-        if pair or final:
-            bump, peak, impulse, contact = self._contacts(pair, final, self._robot.yaw, sample_dt)
-
-        human, robot = self._joint_states(c)
-        head = [robot[3][0], robot[4][0], robot[5][0]]  # HEAD_JOINTS
-        self._drain(vx, vy, w, head, dt)
-        self._head = head
-        self._human = _state(human, 1.0)
-        charged = 0.0
-        if cmd.charge and self._gun_reaches(robot[0][0], robot[1][0]):
-            charged = min(self._charge_per_tick, 1.0 - self.battery)
-            self.battery += charged
-        self._robot = _state(robot, self.battery)
-        self.tick += 1
-        sensors, self._inputs = self._sense(cmd, bump)
-        if pair or final or cmd.sound or cmd.charge:
-            events = _new_events(cmd.sound, cmd.charge, charged, contact, peak, impulse)
-        else:  # nothing happened: every field at its default (Events is frozen, so shared)
-            events = _QUIET
-        return self._snapshot(cmd, sensors, events)
+            sample_dt = self._dt
+        return pair, final, sample_dt
 
     def clip_command(self, command: HumanCommand) -> HumanCommand:
         """The command as the world applies it: planar speed and yaw rate within the limits
@@ -313,8 +323,6 @@ class World(OwnedClient):
         poses: centres within `charge_range`, robot within `charge_cone_deg` of the gun axis
         (the participant robot's heading)."""
         return self._gun_reaches(self._robot.x, self._robot.y)
-
-    # --- internals -------------------------------------------------------------------------
 
     def _jitter(self, pose: tuple[float, float, float]) -> tuple[float, float, float]:
         cfg = self.config
@@ -350,42 +358,7 @@ class World(OwnedClient):
         gap = min(hx - abs(r.x), hy - abs(r.y)) - self._radius
         return gap <= reach + _GAP_MARGIN
 
-    def _contacts(
-        self, pair: list[tuple], final: tuple, yaw: float, sample_dt: float
-    ) -> tuple[Sequence[float], float, float, bool]:
-        """Bumpers pressed (1.0) by side, the peak total normal force between
-        the robots in one physics step, their normal impulse over the tick, and whether they
-        touched (a point at or inside zero distance, or carrying force), from the robot-robot
-        contact points of each physics step (`pair`) and all of the program robot's body
-        contacts at the tick's end (`final`); each sample of `pair` stands for `sample_dt`."""
-        # Normals (on B: into this robot) of the contacts that press a bumper: per physics
-        # step, the robots' contact presses the side of its strongest point when their total
-        # force exceeds the threshold; at the tick's end, each wall point above it.
-        threshold = self._bump_threshold
-        normals: list[tuple] = []
-        press, force = normals.append, _FORCE
-        total_force = peak = 0.0
-        touching = False
-        for points in pair:
-            if not points:
-                continue
-            forces = list(map(force, points))
-            total = sum(forces)
-            total_force += total
-            if total > peak:
-                peak = total
-            if not touching:
-                touching = total > 0.0 or min(map(_DISTANCE, points)) <= 0.0
-            if total > threshold:  # the first strongest point, as max() picks
-                press(points[forces.index(max(forces))][7])
-        human_id = self.human_id
-        normals += [pt[7] for pt in final if pt[9] > threshold and pt[2] != human_id]
-        pressed = [0.0] * len(BUMP_SIDES)
-        for side in bump_sides(normals, yaw):
-            pressed[side] = 1.0
-        return pressed, peak, total_force * sample_dt, touching
-
-    def _joint_states(self, c: int) -> tuple[list[tuple], list[tuple]]:
+    def _joint_states(self, c: int) -> tuple[list[tuple[Any, ...]], list[tuple[Any, ...]]]:
         """pybullet's joint states (position, velocity, ...) of the participant's robot's base
         joints (its head is fixed) and of all the program robot's joints."""
         human = p.getJointStates(self.human_id, BASE_JOINTS, c)
@@ -415,10 +388,12 @@ class World(OwnedClient):
         drain = dt * (idle + per_drive * min(drive, 1.0) + per_head * min(moved / dt, 1.0))
         self.battery = max(0.0, self.battery - drain)
 
-    def _sense(self, cmd: HumanCommand, pressed: Sequence[float]) -> tuple[Sensors, list[float]]:
-        """The program robot's readings, and the network inputs they give."""
+    def _sense(
+        self, c: int, cmd: HumanCommand, pressed: Sequence[float]
+    ) -> tuple[Sensors, list[float]]:
+        """The program robot's readings (client `c`), and the network inputs they give."""
         cfg, r, h = self.config, self._robot, self._human
-        sonar = self.sonar.read(self._client, r, h)
+        sonar = self.sonar.read(c, r, h)
         if self._sonar_noise:
             noise = self.rng.normal(0.0, cfg.sonar_noise, len(sonar))
             sonar = np.clip(np.array(sonar) + noise, 0.0, cfg.sonar_range).tolist()
@@ -434,13 +409,13 @@ class World(OwnedClient):
                 cfg.sound_ref_distance,
                 cfg.ear_directivity,
             )
-        sensors = _new_sensors(*sonar, *pressed, *ears)  # field order: sonar, bumpers, ears
+        sensors = new_sensors(*sonar, *pressed, *ears)  # field order: sonar, bumpers, ears
         vehicle = self._applied[3:]  # AGENTS order: the three vehicle agents last
         readings = [r.eye_left, r.eye_right, r.neck, *vehicle, *ears, *pressed, *sonar]
         return sensors, self._normalise(readings)
 
     def _snapshot(self, cmd: HumanCommand, sensors: Sensors, events: Events) -> Snapshot:
-        return _new_snapshot(
+        return new_snapshot(
             self.tick,
             self.tick * self._dt,
             self._human,
@@ -452,48 +427,7 @@ class World(OwnedClient):
         )
 
 
-def _constructor(cls: type[T]) -> Callable[..., T]:
-    """`cls(*values)` for a frozen, slotted dataclass without `__post_init__`, built the way
-    dataclasses builds `__init__` but storing each field through its slot descriptor. A frozen
-    dataclass's `__init__` stores every field through `object.__setattr__`, which looks the
-    name up on the type first; on the records a tick makes (two robots, sensors, snapshot:
-    38 fields) this saves about 6 us of the tick. Checked at import against `cls(*values)`;
-    any other class is returned as it is."""
-    names = [f.name for f in dataclasses.fields(cls)]
-    if not (cls.__dataclass_params__.frozen and hasattr(cls, "__slots__")) or hasattr(
-        cls, "__post_init__"
-    ):
-        return cls
-    setters = {f"_set_{n}": getattr(cls, n).__set__ for n in names}
-    body = "".join(f"    _set_{n}(obj, {n})\n" for n in names)
-    source = f"def make({', '.join(names)}):\n    obj = _new(_cls)\n{body}    return obj\n"
-    scope = {"_new": object.__new__, "_cls": cls, **setters}
-    exec(source, scope)  # noqa: S102 (the source is built from the field names above)
-    make = scope["make"]
-    sample = list(range(len(names)))
-    if make(*sample) != cls(*sample):
-        raise AssertionError(f"the fast constructor of {cls.__name__} differs from its __init__")
-    return make
-
-
-_new_robot_state = _constructor(RobotState)
-_new_sensors = _constructor(Sensors)
-_new_events = _constructor(Events)
-_new_snapshot = _constructor(Snapshot)
 _IDLE = HumanCommand()
 _QUIET = Events()
 _BASE_ZEROS = [0.0] * len(BASE_JOINTS)
 _SILENT = (0.0, 0.0)  # ears when no sound is made
-_DISTANCE, _FORCE = operator.itemgetter(8), operator.itemgetter(9)  # of a contact point
-_NO_CONTACT = ((0.0,) * len(BUMP_SIDES), 0.0, 0.0, False)  # bumpers, peak, impulse, touching
-_REST = (0.0, 0.0, 0.0)  # head angles of a robot whose head is fixed
-
-
-def _state(joints: tuple[tuple, ...], battery: float) -> RobotState:
-    """A robot's state from pybullet's states of its joints (`ALL_JOINTS` order; a robot with
-    only its base joints given has its head at 0)."""
-    jx, jy, jyaw = joints[0], joints[1], joints[2]
-    neck, eye_l, eye_r = (joints[3][0], joints[4][0], joints[5][0]) if len(joints) > 3 else _REST
-    return _new_robot_state(
-        jx[0], jy[0], wrap_angle(jyaw[0]), jx[1], jy[1], jyaw[1], neck, eye_l, eye_r, battery
-    )

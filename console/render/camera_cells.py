@@ -16,7 +16,7 @@ a foreground and a background colour key. The mode follows the console's one ter
   glyph is drawn in the cell's quantised colour, so the robot's body, head and eyes keep their
   colours.
 
-Why packed by hand and not by a library (figures: `bench/bench_render.py --camera-only`, kept in
+Why packed by hand and not by a library (figures: `bench/bench_camera.py`, kept in
 docs/performance.md). chafa.py (libchafa) picks symbols and dithers best, but at 51x23 cells it
 costs several times our whole frame and its output is a fresh string of escapes per frame
 that cannot be diffed cell by cell, so every frame goes out whole; rich-pixels builds a Rich

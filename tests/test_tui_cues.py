@@ -10,6 +10,7 @@ from test_tui_raster import body, snapshot
 
 from console.render.braille import BrailleCanvas, line_glyphs
 from console.render.cues import CUES, arena_ascii, arena_ascii_table
+from console.render.hud_text import axis_text, legend
 from console.render.scene import (
     ArenaGeometry,
     ArenaRenderer,
@@ -18,7 +19,6 @@ from console.render.scene import (
     draw_scene,
 )
 from console.render.terminal_caps import TerminalCaps
-from console.tui.widgets.hud import axis_text, legend
 from sim.types import Events
 
 ASCII = TerminalCaps(charset="ascii", colour="none")

@@ -16,33 +16,18 @@ from textual.binding import Binding
 from textual.containers import Vertical
 from textual.widgets import Static
 
+from console.protocol import QuestionnaireStep, SessionDone
+from console.render.transition_text import (
+    NEXT_QUESTIONNAIRE,
+    NEXT_ROBOT,
+    SESSION_END,
+    describe_generation,
+)
 from console.tui.screens.session_screen import SessionScreen
-
-NEXT_ROBOT = "The next robot comes in a moment (enter: now)."
-NEXT_QUESTIONNAIRE = "A short questionnaire comes next (enter: now)."
-SESSION_END = "That was the last robot of this session (enter: go on)."
-
-
-def describe_generation(record: Any, n_generations: int, feedback: bool = False) -> str:
-    """What the participant is told at the end of generation `record.generation` (a
-    `GenerationRecord`); the same words in every condition."""
-    g = int(record.generation) + 1
-    ratings = [float(r) for r in record.ratings]
-    lines = [f"Generation {g} of {n_generations} is complete."]
-    if feedback and ratings:
-        lines.append(
-            f"Your {len(ratings)} ratings: mean {sum(ratings) / len(ratings):.2f}, "
-            f"best {max(ratings):.2f}."
-        )
-    if g < n_generations:
-        lines.append(f"The robots of generation {g + 1} are being made from your ratings.")
-    return "\n".join(lines)
 
 
 def what_comes_next(step: Any) -> str:
     """The transition's last line, from the protocol's next step."""
-    from console.protocol import QuestionnaireStep, SessionDone
-
     if isinstance(step, QuestionnaireStep):
         return NEXT_QUESTIONNAIRE
     if isinstance(step, SessionDone):

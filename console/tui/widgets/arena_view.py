@@ -18,45 +18,12 @@ from textual.geometry import Region
 from textual.strip import Strip
 from textual.widget import Widget
 
+from console.render.arena_palette import MONO_PALETTE, PALETTE, run_colours
 from console.render.braille import PackedFrame
 from console.render.cues import arena_ascii
-from console.render.scene import ArenaGeometry, ArenaRenderer, Layer, SceneEffects, SceneStyle
+from console.render.scene import ArenaGeometry, ArenaRenderer, SceneEffects, SceneStyle
 from console.render.terminal_caps import TerminalCaps
 from sim.types import Snapshot
-
-# Colours chosen to stay apart on 8-colour terminals and for the commonest colour blindness
-# (the two robots are blue and orange, never red against green).
-PALETTE: dict[int, Style] = {
-    0: Style(),
-    Layer.WALL: Style(color="bright_black"),
-    Layer.RIPPLE: Style(color="bright_magenta"),
-    Layer.GAZE_NECK: Style(color="yellow", dim=True),
-    Layer.GAZE_EYE: Style(color="yellow"),
-    Layer.BEAM: Style(color="bright_green", bold=True),
-    Layer.HUMAN: Style(color="bright_cyan", bold=True),
-    Layer.ROBOT: Style(color="bright_yellow", bold=True),
-    Layer.FLASH: Style(color="bright_white", bgcolor="red", bold=True),
-}
-
-
-# Without colour: the robots and cues differ by shape (the scene) and by weight here; a
-# contact shows in reverse video.
-MONO_PALETTE: dict[int, Style] = {
-    0: Style(),
-    Layer.WALL: Style(dim=True),
-    Layer.RIPPLE: Style(),
-    Layer.GAZE_NECK: Style(dim=True),
-    Layer.GAZE_EYE: Style(),
-    Layer.BEAM: Style(bold=True),
-    Layer.HUMAN: Style(bold=True),
-    Layer.ROBOT: Style(),
-    Layer.FLASH: Style(reverse=True, bold=True),
-}
-
-
-def palette(caps: TerminalCaps) -> dict[int, Style]:
-    """Each layer's style on this terminal."""
-    return PALETTE if caps.has_colour else MONO_PALETTE
 
 
 def _style_list(styles: dict[int, Style]) -> list[Style]:
@@ -65,16 +32,6 @@ def _style_list(styles: dict[int, Style]) -> list[Style]:
 
 _STYLES = _style_list(PALETTE)
 _MONO_STYLES = _style_list(MONO_PALETTE)
-
-
-def _run_colours(layers: np.ndarray) -> np.ndarray:
-    """Each cell's colour for drawing: a blank cell takes the colour of the ink before it (its
-    colour is invisible), so a row breaks into runs only where the ink changes colour. After a
-    flash, whose style paints the background, blanks stay plain."""
-    cols = np.arange(layers.shape[1])
-    last_ink = np.maximum.accumulate(np.where(layers > 0, cols, 0), axis=1)
-    filled = np.take_along_axis(layers, last_ink, axis=1)
-    return np.where((layers == 0) & (filled == Layer.FLASH), 0, filled)
 
 
 def frame_strips(
@@ -94,7 +51,7 @@ def frame_strips(
         text = frame.text_rows()
     cols = frame.cols
     rows = np.asarray(rows, dtype=np.intp)
-    runs = _run_colours(frame.layers[rows])
+    runs = run_colours(frame.layers[rows])
     # Where each run starts, for every requested row at once, with its colour.
     change_r, change_c = np.nonzero(runs[:, 1:] != runs[:, :-1])
     seg_row = np.concatenate([np.arange(rows.size), change_r])

@@ -21,7 +21,6 @@ Every change is posted as `Changed(value, key)`, so a screen can keep the whole 
 
 from __future__ import annotations
 
-import random
 from dataclasses import dataclass
 
 from rich.text import Text
@@ -30,6 +29,8 @@ from textual.binding import Binding
 from textual.message import Message
 from textual.reactive import reactive
 from textual.widget import Widget
+
+from console.render.slider_track import bar_span, random_start, slider_text, snap_value
 
 
 class FloatSlider(Widget, can_focus=True):
@@ -96,18 +97,13 @@ class FloatSlider(Widget, can_focus=True):
         self.high_label = high_label or f"{high:g}"
         self.start_seed = start_seed
 
-    # --- setting the value ---
     def _fraction(self) -> float | None:
         v = self.value
         return None if v is None else (v - self.low) / (self.high - self.low)
 
     def set_fraction(self, fraction: float, key: str = "") -> None:
         """Place the marker at a fraction of the scale (0..1), rounded to the fine step."""
-        fraction = max(0.0, min(1.0, fraction))
-        span = self.high - self.low
-        ticks = round(fraction * span / self.fine_step)
-        value = round(self.low + ticks * self.fine_step, self.decimals)
-        value = max(self.low, min(self.high, value))
+        value = snap_value(fraction, self.low, self.high, self.fine_step, self.decimals)
         self.hint = ""
         if value != self.value:
             self.value = value
@@ -123,8 +119,7 @@ class FloatSlider(Widget, can_focus=True):
 
     def random_start(self) -> float:
         """Where the first move from "not set" places the marker (see the module's docs)."""
-        ticks = round((self.high - self.low) / self.fine_step)
-        return random.Random(self.start_seed).randint(0, ticks) / ticks
+        return random_start(self.low, self.high, self.fine_step, self.start_seed)
 
     def clear(self, start_seed: int | None = None) -> None:
         """Unset the marker for a new prompt (with the seed of its random start)."""
@@ -132,7 +127,6 @@ class FloatSlider(Widget, can_focus=True):
         self.hint = ""
         self.start_seed = start_seed
 
-    # --- keys and mouse ---
     def action_move(self, direction: int, fine: bool) -> None:
         current = self._fraction()
         if current is None:
@@ -154,37 +148,20 @@ class FloatSlider(Widget, can_focus=True):
 
     def _bar_span(self) -> tuple[int, int]:
         """First and last cell of the track within the widget."""
-        left = len(self.low_label) + 1
-        right = self.size.width - len(self.high_label) - 2
-        return left, max(left + 1, right)
+        return bar_span(self.size.width, self.low_label, self.high_label)
 
     def on_click(self, event: events.Click) -> None:
         left, right = self._bar_span()
         if left <= event.x <= right:
             self.set_fraction((event.x - left) / (right - left), "click")
 
-    # --- drawing ---
     def render(self) -> Text:
-        left, right = self._bar_span()
         # The terminal's charset rule (render.terminal_caps): ASCII where UTF-8 is not shown.
         caps = getattr(self.app, "caps", None)
-        end_l, line, end_r, mark = ("├", "─", "┤", "●") if caps is None or caps.unicode else "|-|O"
-        track = [end_l, *[line] * (right - left - 1), end_r]
-        fraction = self._fraction()
-        if fraction is not None:
-            track[round(fraction * (right - left))] = mark
-        line = Text()
-        line.append(self.low_label + " ", style="dim")
-        line.append("".join(track))
-        line.append(" " + self.high_label, style="dim")
-        if fraction is not None:
-            at = left + round(fraction * (right - left))
-            line.stylize("bold reverse", at, at + 1)
-        status = Text()
-        if self.hint:
-            status.append(self.hint, style="bold red")
-        elif self.value is None:
-            status.append("not set", style="dim italic")
-        else:
-            status.append(f"{self.value:.{self.decimals}f}", style="bold")
-        return line + Text("\n") + status
+        return slider_text(
+            self.size.width,
+            (self.low_label, self.high_label),
+            self._fraction(),
+            (self.hint, self.value, self.decimals),
+            unicode=caps is None or caps.unicode,
+        )

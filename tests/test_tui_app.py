@@ -300,7 +300,7 @@ def _fifo_gamepad_session(tmp_path: Path):
 async def test_a_fifo_gamepad_drives_ends_the_trial_and_rates(tmp_path: Path) -> None:
     import os
 
-    from console.input.gamepad import (
+    from console.input.gamepad_events import (
         JS_EVENT_AXIS,
         JS_EVENT_BUTTON,
         encode_js,
@@ -344,7 +344,7 @@ async def test_the_hud_shows_the_gamepads_command_while_the_stick_drives(tmp_pat
     deflected (the keyboard's setpoints are still zero), the keyboard's once it is centred."""
     import os
 
-    from console.input.gamepad import JS_EVENT_AXIS, encode_js
+    from console.input.gamepad_events import JS_EVENT_AXIS, encode_js
     from console.tui.widgets.hud import Hud
 
     fifo, pad, app, clock, proto = _fifo_gamepad_session(tmp_path)

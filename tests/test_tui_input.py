@@ -11,19 +11,21 @@ import pytest
 
 from console.input.drive import DriveLimits, KeyDrive, describe_command
 from console.input.gamepad import (
+    GamepadMapping,
+    GamepadReader,
+    GamepadState,
+    detect_kind,
+    human_command,
+)
+from console.input.gamepad_events import (
     EV_ABS,
     EV_KEY,
     EV_SYN,
     JS_EVENT_AXIS,
     JS_EVENT_BUTTON,
     JS_EVENT_INIT,
-    GamepadMapping,
-    GamepadReader,
-    GamepadState,
-    detect_kind,
     encode_evdev,
     encode_js,
-    human_command,
     parse_evdev,
     parse_js,
 )
@@ -212,10 +214,10 @@ def test_reader_waits_for_a_missing_device(tmp_path: Path) -> None:
 def test_evdev_ioctl_numbers_and_rumble_layout_match_the_kernel() -> None:
     # linux/input.h on x86_64: EVIOCGABS(ABS_X) = _IOR('E', 0x40, struct input_absinfo) and
     # EVIOCSFF = _IOW('E', 0x80, struct ff_effect) with sizeof(struct ff_effect) == 48.
-    from console.input import gamepad
+    from console.input import gamepad_events as kernel
 
-    assert gamepad._eviocgabs(0) == 0x80184540
-    assert gamepad.EVIOCSFF == 0x40304580
-    effect = gamepad._FF_EFFECT.pack(gamepad.FF_RUMBLE, -1, 0, 0, 0, 250, 0, 0xFFFF, 0x8000)
+    assert kernel.eviocgabs(0) == 0x80184540
+    assert kernel.EVIOCSFF == 0x40304580
+    effect = kernel.FF_EFFECT.pack(kernel.FF_RUMBLE, -1, 0, 0, 0, 250, 0, 0xFFFF, 0x8000)
     assert len(effect) == 48
     assert effect[16:20] == (0xFFFF).to_bytes(2, "little") + (0x8000).to_bytes(2, "little")

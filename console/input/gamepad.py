@@ -29,68 +29,33 @@ import os
 import queue
 import select
 import stat
-import struct
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from console.input.gamepad_events import (
+    ABSINFO,
+    EV_ABS,
+    EV_EVENT,
+    EV_FF,
+    EV_KEY,
+    EVDEV_AXES,
+    EVDEV_BUTTONS,
+    EVIOCSFF,
+    FF_EFFECT,
+    FF_RUMBLE,
+    JS_AXIS_MAX,
+    JS_EVENT,
+    JS_EVENT_AXIS,
+    JS_EVENT_BUTTON,
+    JS_EVENT_INIT,
+    encode_evdev,
+    eviocgabs,
+    parse_evdev,
+    parse_js,
+)
 from sim.types import HumanCommand
-
-# --- the joystick API (linux/joystick.h) ---
-JS_EVENT = struct.Struct("<IhBB")
-JS_EVENT_BUTTON = 0x01
-JS_EVENT_AXIS = 0x02
-JS_EVENT_INIT = 0x80
-JS_AXIS_MAX = 32767
-
-# --- evdev (linux/input.h, linux/input-event-codes.h) ---
-EV_EVENT = struct.Struct("@llHHi")  # 24 bytes on a 64-bit kernel
-EV_SYN, EV_KEY, EV_ABS, EV_FF = 0x00, 0x01, 0x03, 0x15
-FF_RUMBLE = 0x50
-# evdev absolute axis code -> joystick API axis number (the usual gamepad order).
-EVDEV_AXES: dict[int, int] = {
-    0x00: 0,
-    0x01: 1,
-    0x02: 2,
-    0x03: 3,
-    0x04: 4,
-    0x05: 5,
-    0x10: 6,
-    0x11: 7,
-}
-# evdev key code -> joystick API button number. Gamepads (BTN_SOUTH..BTN_THUMBR) in joydev's order
-# for a typical pad; joysticks (BTN_TRIGGER..BTN_DEAD, 0x120..0x12f) number from 0 in code order.
-EVDEV_BUTTONS: dict[int, int] = {
-    0x130: 0,  # BTN_SOUTH (A)
-    0x131: 1,  # BTN_EAST (B)
-    0x133: 2,  # BTN_NORTH (X)
-    0x134: 3,  # BTN_WEST (Y)
-    0x136: 4,  # BTN_TL
-    0x137: 5,  # BTN_TR
-    0x13A: 6,  # BTN_SELECT
-    0x13B: 7,  # BTN_START
-    0x13C: 8,  # BTN_MODE
-    0x13D: 9,  # BTN_THUMBL
-    0x13E: 10,  # BTN_THUMBR
-    **{0x120 + n: n for n in range(16)},
-}
-_ABSINFO = struct.Struct("6i")  # value, minimum, maximum, fuzz, flat, resolution
-# struct ff_effect on 64-bit: type, id, direction, trigger{button, interval}, replay{length,
-# delay}, 2 bytes padding, then the 32-byte union (aligned to 8 by a pointer in ff_periodic)
-# whose ff_rumble_effect is {strong_magnitude, weak_magnitude}.
-_FF_EFFECT = struct.Struct("@HhHHHHH2xHH28x")
-
-
-def _ioc(direction: int, kind: int, number: int, size: int) -> int:
-    return (direction << 30) | (size << 16) | (kind << 8) | number
-
-
-def _eviocgabs(axis: int) -> int:
-    return _ioc(2, ord("E"), 0x40 + axis, _ABSINFO.size)
-
-
-EVIOCSFF = _ioc(1, ord("E"), 0x80, _FF_EFFECT.size)
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,28 +65,6 @@ class GamepadEvent:
     kind: str
     number: int
     value: float
-
-
-def encode_js(number: int, value: int, kind: int, time_ms: int = 0) -> bytes:
-    """The bytes the kernel writes for one joystick-API event (tests feed these to a FIFO)."""
-    return JS_EVENT.pack(time_ms & 0xFFFFFFFF, value, kind, number)
-
-
-def encode_evdev(kind: int, code: int, value: int, sec: int = 0, usec: int = 0) -> bytes:
-    """The bytes the kernel writes for one evdev event."""
-    return EV_EVENT.pack(sec, usec, kind, code, value)
-
-
-def parse_js(data: bytes) -> list[tuple[int, int, int]]:
-    """Whole js events in `data` as (type, number, value); a trailing partial event is ignored."""
-    whole = len(data) - len(data) % JS_EVENT.size
-    return [(t, n, v) for _, v, t, n in JS_EVENT.iter_unpack(data[:whole])]
-
-
-def parse_evdev(data: bytes) -> list[tuple[int, int, int]]:
-    """Whole evdev events in `data` as (type, code, value)."""
-    whole = len(data) - len(data) % EV_EVENT.size
-    return [(t, c, v) for _, _, t, c, v in EV_EVENT.iter_unpack(data[:whole])]
 
 
 @dataclass
@@ -222,7 +165,6 @@ class GamepadReader:
         self._rumble_ok = False
         self._thread = threading.Thread(target=self._run, name="gamepad", daemon=True)
 
-    # --- the front end's side ---
     def start(self) -> GamepadReader:
         self._thread.start()
         return self
@@ -265,17 +207,16 @@ class GamepadReader:
             if self._rumble_id is None:
                 magnitude = int(max(0.0, min(1.0, strength)) * 0xFFFF)
                 buf = bytearray(
-                    _FF_EFFECT.pack(FF_RUMBLE, -1, 0, 0, 0, duration_ms, 0, magnitude, magnitude)
+                    FF_EFFECT.pack(FF_RUMBLE, -1, 0, 0, 0, duration_ms, 0, magnitude, magnitude)
                 )
                 fcntl.ioctl(fd, EVIOCSFF, buf, True)
-                self._rumble_id = _FF_EFFECT.unpack(bytes(buf))[1]
+                self._rumble_id = FF_EFFECT.unpack(bytes(buf))[1]
             os.write(fd, encode_evdev(EV_FF, self._rumble_id, 1))
             return True
         except OSError:
             self._rumble_ok = False
             return False
 
-    # --- the reading thread ---
     def _open(self) -> int | None:
         # Read-write only for a real device (rumble writes to it); a FIFO opened read-write
         # would be its own writer and never see the other end go away.
@@ -296,12 +237,12 @@ class GamepadReader:
         ranges: dict[int, tuple[int, int]] = {}
         if self.kind == "evdev":
             for code in EVDEV_AXES:
-                buf = bytearray(_ABSINFO.size)
+                buf = bytearray(ABSINFO.size)
                 try:
-                    fcntl.ioctl(fd, _eviocgabs(code), buf, True)
+                    fcntl.ioctl(fd, eviocgabs(code), buf, True)
                 except OSError:
                     continue  # not a device (a FIFO in tests) or no such axis: keep the default
-                _, low, high, *_ = _ABSINFO.unpack(bytes(buf))
+                _, low, high, *_ = ABSINFO.unpack(bytes(buf))
                 ranges[code] = (low, high)
         with self._lock:
             self.state.abs_ranges = ranges

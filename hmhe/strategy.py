@@ -54,7 +54,6 @@ class EvolutionStrategy:
         self._history: list[GenerationRecord] = []
         self._asked: tuple[np.ndarray, np.ndarray] | None = None
 
-    # -- the hooks the two conditions fill ---------------------------------------------------
     @classmethod
     def default_config(cls) -> EvolutionConfig:
         raise NotImplementedError
@@ -70,7 +69,6 @@ class EvolutionStrategy:
         """Fitness of the whole pool given this generation's ratings."""
         raise NotImplementedError
 
-    # -- public API --------------------------------------------------------------------------
     @property
     def seed(self) -> int:
         """The run's seed (the entropy of its SeedSequence, drawn fresh when none was given)."""
@@ -215,7 +213,6 @@ class EvolutionStrategy:
             self._asked = (rated, nodes)
         return self
 
-    # -- helpers -----------------------------------------------------------------------------
     def _rng(self, generation: int, purpose: int) -> np.random.Generator:
         seq = np.random.SeedSequence(self._entropy, spawn_key=(generation, purpose))
         return np.random.Generator(np.random.PCG64(seq))

@@ -167,7 +167,6 @@ class HeadCamera(OwnedClient):
         )
         self._beam_shown = False
 
-    # --- one image ---
     def _prepare(self, width: int, height: int) -> None:
         """What the image size alone decides: projection, and each pixel's floor point in the
         camera's own level frame (forward, left), or NaN where its ray misses the floor."""

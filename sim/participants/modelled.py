@@ -99,7 +99,6 @@ class ModelledParticipant(SimulatedParticipant):
         self.policy.reset(self._drive_rng)
         self.patience_s = self.trial_seconds
 
-    # -- the trial --------------------------------------------------------------------------
     def begin_trial(self, generation: int, trial: int) -> None:
         if generation < 0 or trial < 0:
             raise ValueError(f"generation and trial must be >= 0, got {generation}, {trial}")
@@ -156,7 +155,6 @@ class ModelledParticipant(SimulatedParticipant):
         self.trials_rated += 1
         self.seconds_on_task += max(duration_s, 0.0)
 
-    # -- the questionnaire -------------------------------------------------------------------
     @property
     def fatigue(self) -> float:
         """f in [0, 1): the fatigue model's time-on-task term."""
@@ -172,7 +170,6 @@ class ModelledParticipant(SimulatedParticipant):
         noise = self._rng["answer"].normal(0.0, self.fatigue_model.answer_noise, size=len(items))
         return scale_answers(items, self.construct_levels(), noise)
 
-    # -- resume ------------------------------------------------------------------------------
     def state_dict(self) -> dict[str, Any]:
         return {
             "class": f"{type(self).__module__}:{type(self).__qualname__}",

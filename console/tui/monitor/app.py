@@ -90,7 +90,6 @@ class MonitorApp(App[int]):
         self.refresh_sessions()
         self.set_interval(self.refresh_s, self.refresh_sessions)
 
-    # -- refreshing --------------------------------------------------------------------------
     def refresh_sessions(self) -> None:
         """Read the store again; the table keeps its cursor on the same session."""
         rows = scan_sessions(self.data_dir, self.wall_clock(), **self.row_options)
@@ -127,7 +126,6 @@ class MonitorApp(App[int]):
         if row is not None:
             self.push_screen(MirrorScreen(row.path))
 
-    # -- actions -----------------------------------------------------------------------------
     def action_act(self, action: str) -> None:
         row = self.selected()
         if row is None:

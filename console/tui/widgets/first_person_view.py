@@ -128,7 +128,6 @@ class FirstPersonView(Widget):
         self.frames_rendered = 0  # camera frames since mount (for tests and benchmarks)
         self.cells_refreshed = 0
 
-    # --- the camera ---
     @property
     def camera(self) -> Any:
         if self._camera is None:
@@ -148,7 +147,6 @@ class FirstPersonView(Widget):
             self._camera.close()
             self._camera = None
 
-    # --- snapshots ---
     def observe(self, snapshot: Snapshot) -> None:
         """Note a snapshot's events without drawing (for world steps between two frames)."""
         self.effects.observe(snapshot)

@@ -72,7 +72,8 @@ def crossover_masks(n: int, length: int, points: int, rng: np.random.Generator) 
 def apply_bounds(genes: np.ndarray, low: float, high: float, mode: str) -> np.ndarray:
     """Bring genes into [low, high]: "clip", or "reflect" (mirror at the bounds, repeatedly)."""
     if mode == "clip":
-        return np.clip(genes, low, high)
+        clipped: np.ndarray = np.clip(genes, low, high)
+        return clipped
     if mode == "reflect":
         width = high - low
         folded = np.mod(genes - low, 2.0 * width)

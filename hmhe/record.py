@@ -76,7 +76,7 @@ class GenerationRecord:
 
     def __post_init__(self) -> None:
         for name, dtype in _ARRAYS.items():
-            arr = np.array(getattr(self, name), dtype=dtype)
+            arr: np.ndarray = np.array(getattr(self, name), dtype=dtype)
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
 

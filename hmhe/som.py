@@ -51,8 +51,8 @@ def hex_lattice(radius: int) -> HexLattice:
     if radius < 1:
         raise ValueError(f"som_radius: must be at least 1, got {radius}")
     span = np.arange(-radius, radius + 1)
-    q, r = np.meshgrid(span, span, indexing="xy")
-    q, r = q.ravel(), r.ravel()
+    grid_q, grid_r = np.meshgrid(span, span, indexing="xy")
+    q, r = grid_q.ravel(), grid_r.ravel()
     keep = np.abs(q + r) <= radius
     axial = np.stack([q[keep], r[keep]], axis=1)
     assert len(axial) == hex_patch_size(radius)
@@ -136,7 +136,8 @@ def pca_init(data: np.ndarray, lattice: HexLattice) -> np.ndarray:
     flip = np.sign(comps[np.arange(2), np.argmax(np.abs(comps), axis=1)])
     comps *= np.where(flip == 0, 1.0, flip)[:, None]
     unit = lattice.positions / lattice.radius
-    return mean + (unit * scale) @ comps
+    genes: np.ndarray = mean + (unit * scale) @ comps
+    return genes
 
 
 def train_som(
@@ -193,6 +194,6 @@ def _neighbourhood_kernels(radius: int, epochs: int, s0: float, s1: float) -> np
     """(epochs, M, M) Gaussian neighbourhoods, σ decaying exponentially from s0 to s1."""
     sigmas = s0 * (s1 / s0) ** (np.arange(epochs) / max(epochs - 1, 1))
     d2 = hex_lattice(radius).lattice_d2
-    kernels = np.exp(-d2[None] / (2.0 * sigmas[:, None, None] ** 2))
+    kernels: np.ndarray = np.exp(-d2[None] / (2.0 * sigmas[:, None, None] ** 2))
     kernels.flags.writeable = False
     return kernels

@@ -14,7 +14,7 @@ bit-identically.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 import numpy as np
 
@@ -108,7 +108,9 @@ class EvolutionStrategy:
         """
         rated = self.ask()
         values = _validate_ratings(ratings, len(rated))
-        nodes = self._asked[1]
+        asked = self._asked
+        assert asked is not None  # ask() above made it
+        nodes = asked[1]
         fitness = self._estimate(rated, values)
         if self.config.no_selection:
             fitness = np.full(len(fitness), float(values.mean()))
@@ -300,7 +302,8 @@ class HMHE(EvolutionStrategy):
             stretch = ratings.std() / spread if spread > 0 and len(mean) > 1 else 1.0
             mean, sd = rescale_to_ratings(mean, ratings), sd * stretch
         if c.estimator == "gp":  # kriging can overshoot the rating scale a little
-            return np.clip(mean - c.trust_kappa * sd, 0.0, 1.0)
+            trusted: np.ndarray = np.clip(mean - c.trust_kappa * sd, 0.0, 1.0)
+            return trusted
         return mean
 
 
@@ -363,7 +366,8 @@ def strategy_from_state_dict(state: dict[str, Any]) -> EvolutionStrategy:
 
 def _entropy(seed: int | None) -> int:
     if seed is None:
-        return int(np.random.SeedSequence().entropy)
+        # A fresh SeedSequence draws its entropy as one int.
+        return int(cast(int, np.random.SeedSequence().entropy))
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ValueError(f"seed: must be a non-negative integer, got {seed!r}")
     return int(seed)

@@ -65,7 +65,8 @@ class Kriging:
 
 
 def _correlation(d: np.ndarray, length_scale: float) -> np.ndarray:
-    return np.exp(-(d * d) / (2.0 * length_scale * length_scale))
+    kernel: np.ndarray = np.exp(-(d * d) / (2.0 * length_scale * length_scale))
+    return kernel
 
 
 def _fit_at(

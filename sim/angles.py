@@ -13,4 +13,5 @@ Angle = TypeVar("Angle", float, np.ndarray)
 
 def wrap_angle(a: Angle) -> Angle:
     """The angle (a float, or an array elementwise) in [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+    wrapped: Angle = (a + math.pi) % (2.0 * math.pi) - math.pi
+    return wrapped

@@ -28,7 +28,8 @@ def _import_quietly() -> ModuleType:
         os.dup2(saved, fd)
         os.close(saved)
         os.close(devnull)
-    return pybullet
+    module: ModuleType = pybullet
+    return module
 
 
 pybullet = _import_quietly()

@@ -240,7 +240,7 @@ def _pose(value: Any, name: str) -> tuple[float, float, float]:
         raise ValueError(f"{name} must be (x, y, yaw), got {value!r}") from None
     if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
         raise ValueError(f"{name} must be three finite numbers (x, y, yaw), got {value!r}")
-    return pose  # type: ignore[return-value]
+    return pose
 
 
 def _merge_agents(value: Any) -> dict[str, AgentConstants]:

@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -143,7 +144,8 @@ class AgentConstants:
 
 def sigma(x: np.ndarray, gamma: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Paper eq. 4, elementwise: an odd, bounded 'sigmoid' peaking near x = ±c."""
-    return np.exp(-gamma * (x - c) ** 2) - np.exp(-gamma * (x + c) ** 2)
+    bump: np.ndarray = np.exp(-gamma * (x - c) ** 2) - np.exp(-gamma * (x + c) ** 2)
+    return bump
 
 
 class MotorAgentNetwork:
@@ -154,6 +156,10 @@ class MotorAgentNetwork:
     each agent to its limit. Agents whose input is another agent's θ read the state from before
     this step, so all agents update simultaneously.
     """
+
+    # θ as plain floats (what `advance` steps), and as an array once asked for (`theta`).
+    _theta: list[float]
+    _theta_array: np.ndarray | None
 
     def __init__(
         self,
@@ -192,7 +198,7 @@ class MotorAgentNetwork:
         ):
             rows[agent] += (source, weight)
         self._limits = self.limits.tolist()
-        self._agents = [
+        self._agents: list[tuple[Any, ...]] = [
             (*row, *(0, 0.0) * (_ROW - len(row) // 2), g, c, limit)
             for row, g, c, limit in zip(
                 rows, self.gamma.tolist(), self.c.tolist(), self._limits, strict=True

@@ -192,7 +192,7 @@ def load_robot(
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(robot_urdf(config, head, visuals))
-        body = p.loadURDF(
+        body: int = p.loadURDF(
             path,
             basePosition=(0.0, 0.0, 0.0),
             useFixedBase=True,

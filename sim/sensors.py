@@ -90,7 +90,10 @@ class Sonar:
             world = self.angles + robot.yaw
             distance = self._ray_test(client, robot.x, robot.y, np.cos(world), np.sin(world))
             ranges = np.clip(distance * self.length - self.inside, 0.0, self.max_range)
-            return ranges.reshape(len(SONAR_GROUPS), self.n_per_group).min(axis=1).tolist()
+            nearest: list[float] = (
+                ranges.reshape(len(SONAR_GROUPS), self.n_per_group).min(axis=1).tolist()
+            )
+            return nearest
         # Only what a ray can reach is tested: a wall whose face is nearer than the longest
         # ray, with the rays heading towards it; the other robot, with the groups whose beam
         # meets its circumscribed circle. Each hit shortens its group's range.

@@ -17,6 +17,7 @@ This module needs no Textual, so the rasteriser is tested and benchmarked on its
 from __future__ import annotations
 
 import codecs
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,7 +85,8 @@ class PackedFrame:
         """Which cells differ from `previous` in character or colour (None: nothing to compare)."""
         if previous is None or previous.codes.shape != self.codes.shape:
             return None
-        return (self.codes != previous.codes) | (self.layers != previous.layers)
+        changed: np.ndarray = (self.codes != previous.codes) | (self.layers != previous.layers)
+        return changed
 
 
 def line_glyphs() -> np.ndarray:
@@ -92,9 +94,10 @@ def line_glyphs() -> np.ndarray:
     best: `|` for a vertical stroke, `-` for a horizontal one, `+` where both meet, `.` for
     a few loose dots, a space for none (how the walls and the plots' axes look in ASCII)."""
     bits = np.arange(256, dtype=np.uint8)[:, None, None]
-    dots = (bits & _DOT_BITS) > 0  # (256, 4 rows, 2 columns)
+    dots: np.ndarray = (bits & _DOT_BITS) > 0  # (256, 4 rows, 2 columns)
     vertical = dots.sum(axis=1).max(axis=1) >= 3
-    horizontal = dots.all(axis=2).any(axis=1) | ((dots.any(axis=2).sum(axis=1) == 1) & ~vertical)
+    full_row = np.asarray(dots.all(axis=2))  # an array (the stubs also allow a scalar)
+    horizontal = full_row.any(axis=1) | ((dots.any(axis=2).sum(axis=1) == 1) & ~vertical)
     out = np.full(256, ord("."), dtype=np.uint8)
     out[horizontal] = ord("-")
     out[vertical] = ord("|")
@@ -183,7 +186,9 @@ class BrailleCanvas:
         if x.size:
             self._points.append((x, y, np.broadcast_to(np.asarray(layer, np.float64), x.shape)))
 
-    def segment(self, x0: float, y0: float, x1: float, y1: float, layer: int, step: int = 1):
+    def segment(
+        self, x0: float, y0: float, x1: float, y1: float, layer: int, step: int = 1
+    ) -> None:
         """One straight segment; `step` > 1 dots it (every step-th dot)."""
         self._segments.extend((x0, y0, x1, y1, layer, step))
 
@@ -201,7 +206,13 @@ class BrailleCanvas:
         for a, b, c, d in zip(*(e.ravel().tolist() for e in ends), strict=True):
             self._segments.extend((a, b, c, d, layer, step))
 
-    def polyline(self, x: np.ndarray, y: np.ndarray, layer: int, closed: bool = False) -> None:
+    def polyline(
+        self,
+        x: np.ndarray | Sequence[float],
+        y: np.ndarray | Sequence[float],
+        layer: int,
+        closed: bool = False,
+    ) -> None:
         """Join consecutive points; `closed` joins the last back to the first."""
         xs, ys = list(np.asarray(x, float).ravel()), list(np.asarray(y, float).ravel())
         if closed:
@@ -371,7 +382,8 @@ class DotRaster:
         x, y = v.astype(np.intp)
         if n_clipped:
             x[:n_clipped] += self._clipped
-        return self._lookup[y, x]
+        slots: np.ndarray = self._lookup[y, x]
+        return slots
 
     def begin(self) -> None:
         """Back to the background."""

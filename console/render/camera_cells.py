@@ -86,13 +86,16 @@ class CellFrame:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.glyph.shape  # type: ignore[return-value]
+        return self.glyph.shape
 
     def changed(self, previous: CellFrame | None) -> np.ndarray:
         """(rows, cols) bool: the cells whose glyph or a colour differs from `previous`."""
         if previous is None or previous.shape != self.shape or previous.mode != self.mode:
             return np.ones(self.shape, dtype=bool)
-        return (self.glyph != previous.glyph) | (self.fg != previous.fg) | (self.bg != previous.bg)
+        changed: np.ndarray = (
+            (self.glyph != previous.glyph) | (self.fg != previous.fg) | (self.bg != previous.bg)
+        )
+        return changed
 
     def changed_spans(self, previous: CellFrame | None, gap: int = 4) -> list[tuple[int, int, int]]:
         """(row, first col, end col) of each run of changed cells; runs closer than `gap` cells
@@ -133,9 +136,11 @@ class CellPacker:
         palette index ("256")."""
         q = (rgb >> 3).astype(np.int32)  # 32 levels a channel (a step of _STEP)
         if palette == "256":
-            return _lut_256()[(q[..., 0] << 10) | (q[..., 1] << 5) | q[..., 2]]
+            indexed: np.ndarray = _lut_256()[(q[..., 0] << 10) | (q[..., 1] << 5) | q[..., 2]]
+            return indexed
         q = q * _STEP + _STEP // 2
-        return (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]
+        packed: np.ndarray = (q[..., 0] << 16) | (q[..., 1] << 8) | q[..., 2]
+        return packed
 
     def pack(self, image: np.ndarray) -> CellFrame:
         """Cells of an (2 * rows, cols, 3) uint8 RGB image (an odd last row is dropped)."""

@@ -364,7 +364,8 @@ class SceneStencil:
             self._out = np.empty((2, 2 * n_dots + self._basis.shape[1]))
         terms = [[[cx, r, 0.0] for r in radii], [[cy, 0.0, r] for r in radii]]
         np.matmul(terms, ring, out=self._out[:, :n_dots].reshape(2, n_rings, m))
-        return n_dots
+        count: int = n_dots
+        return count
 
 
 def _dot(v: float) -> int:
@@ -430,7 +431,8 @@ def _wall_glyphs(walls: PackedFrame) -> np.ndarray:
         for r in (top, bottom):
             for c in (left, right):
                 out[r, c] = ord("+")
-    return out
+    table: np.ndarray = out
+    return table
 
 
 class ArenaRenderer:

@@ -15,7 +15,8 @@ class PlainParams:
     KIND: ClassVar[str] = "parameter"
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self)  # type: ignore[call-overload]
+        fields: dict[str, Any] = asdict(self)  # type: ignore[call-overload]
+        return fields
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> Self:

@@ -168,7 +168,8 @@ class FirstPersonView(Widget):
         if 0 <= t - fx.last_contact <= fx.flash_s:
             image[[0, 1, -2, -1], :] = CONTACT_RGB
             image[:, [0, -1]] = CONTACT_RGB
-        return image
+        shown: np.ndarray = image
+        return shown
 
     def redraw(self, now: float, force: bool = False) -> bool:
         """Render a camera frame if one is due at `now` (app clock seconds) and the world has

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 from rich.text import Text
 from textual.widget import Widget
@@ -24,7 +25,7 @@ class LinePlot(Widget):
         series: Sequence[Series],
         y_min: float | None = None,
         caps: TerminalCaps | None = None,
-        **kw,
+        **kw: Any,
     ) -> None:
         """`caps`: what the terminal shows (ASCII, colour; see `plot_lines`)."""
         super().__init__(**kw)

@@ -97,41 +97,56 @@ class Sonar:
         # Only what a ray can reach is tested: a wall whose face is nearer than the longest
         # ray, with the rays heading towards it; the other robot, with the groups whose beam
         # meets its circumscribed circle. Each hit shortens its group's range.
-        ox, oy, yaw = robot.x, robot.y, robot.yaw
-        cy, sy = math.cos(yaw), math.sin(yaw)
         far = self.max_range
         nearest = [far, far, far, far]  # SONAR_GROUPS
-        groups = self._groups
         if self.room is not None:
-            hx, hy = self.room
-            longest = self._longest
-            for gap, across, sign in (
-                (hx - ox, 0, 1.0),
-                (hx + ox, 0, -1.0),
-                (hy - oy, 1, 1.0),
-                (hy + oy, 1, -1.0),
-            ):
-                if gap >= longest:
+            self._shorten_by_walls(robot, self.room, nearest)
+        self._shorten_by_partner(robot, partner, nearest)
+        return nearest
+
+    def _shorten_by_walls(
+        self, robot: RobotState, room: tuple[float, float], nearest: list[float]
+    ) -> None:
+        """Each group's range in `nearest` cut to the nearest wall of `room` its rays meet."""
+        ox, oy, yaw = robot.x, robot.y, robot.yaw
+        cy, sy = math.cos(yaw), math.sin(yaw)
+        groups = self._groups
+        hx, hy = room
+        longest = self._longest
+        for gap, across, sign in (
+            (hx - ox, 0, 1.0),
+            (hx + ox, 0, -1.0),
+            (hy - oy, 1, 1.0),
+            (hy + oy, 1, -1.0),
+        ):
+            if gap >= longest:
+                continue
+            # A ray reaches the wall only within acos(gap / longest) of its normal: a group
+            # whose axis is further from it than that plus the half beam cannot. The
+            # axes' components along the normal: front, back, left, right.
+            reach = math.acos(max(gap / longest, -1.0)) + self._half_beam
+            least = math.cos(reach) - 1e-9 if reach < math.pi else -2.0
+            along = sign * (sy if across else cy)
+            side = sign * (cy if across else -sy)
+            for g, axis in enumerate((along, -along, side, -side)):
+                if axis < least:
                     continue
-                # A ray reaches the wall only within acos(gap / longest) of its normal: a group
-                # whose axis is further from it than that plus the half beam cannot. The
-                # axes' components along the normal: front, back, left, right.
-                reach = math.acos(max(gap / longest, -1.0)) + self._half_beam
-                least = math.cos(reach) - 1e-9 if reach < math.pi else -2.0
-                along = sign * (sy if across else cy)
-                side = sign * (cy if across else -sy)
-                for g, axis in enumerate((along, -along, side, -side)):
-                    if axis < least:
-                        continue
-                    best = nearest[g]
-                    for ca, sa, inside, _ in groups[g]:
-                        # The ray's world-frame component along the wall's outward normal.
-                        towards = sign * (sa * cy + ca * sy if across else ca * cy - sa * sy)
-                        if towards > 0.0:
-                            r = gap / towards - inside
-                            if r < best:
-                                best = r if r > 0.0 else 0.0
-                    nearest[g] = best
+                best = nearest[g]
+                for ca, sa, inside, _ in groups[g]:
+                    # The ray's world-frame component along the wall's outward normal.
+                    towards = sign * (sa * cy + ca * sy if across else ca * cy - sa * sy)
+                    if towards > 0.0:
+                        r = gap / towards - inside
+                        if r < best:
+                            best = r if r > 0.0 else 0.0
+                nearest[g] = best
+
+    def _shorten_by_partner(
+        self, robot: RobotState, partner: RobotState, nearest: list[float]
+    ) -> None:
+        """Each group's range in `nearest` cut to the other robot's box where its rays meet it."""
+        ox, oy, yaw = robot.x, robot.y, robot.yaw
+        groups = self._groups
         px, py = partner.x - ox, partner.y - oy
         centre = math.hypot(px, py)
         if centre < self.reach:
@@ -155,7 +170,6 @@ class Sonar:
                     if r < best:
                         best = r if r > 0.0 else 0.0
                 nearest[g] = best
-        return nearest
 
     def _ray_test(
         self, client: int, x: float, y: float, dx: np.ndarray, dy: np.ndarray

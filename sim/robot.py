@@ -124,6 +124,7 @@ def robot_urdf(
     `visuals` maps a link name ("body", "head", "eye_left", "eye_right") to `<visual>` elements
     for a renderer (`sim.camera`); the physics never reads them and the world passes none.
     """
+    # Long because it is one URDF document, read top to bottom as the file it writes.
     seen = visuals or {}
     g = RobotGeometry.from_config(config)
     m = config.robot_mass

@@ -58,6 +58,7 @@ def plot_lines(
 ) -> list[Text]:
     """`rows` Text lines of at most `cols` cells: a y axis, the lines, x labels and a legend
     (at least 4 rows keep all of them; fewer keep the bottom ones)."""
+    # Long because it lays out one picture (axis, lines, labels, legend) row by row.
     axis = {name: caps.glyph(*pair) for name, pair in _AXIS.items()}
     values = [np.asarray(s.y, dtype=np.float64) for s in series]
     finite = np.concatenate([v[np.isfinite(v)] for v in values] or [np.zeros(0)])

@@ -57,12 +57,8 @@ def test_the_cores_import_nothing_forbidden() -> None:
     assert [str(v) for v in core_violations(MODULES)] == []
 
 
-# The circles the move found; each goes with the work that removes it (issue 19), none may join.
-KNOWN_CIRCLES: list[list[str]] = []
-
-
 def test_no_import_circle_anywhere() -> None:
-    assert [c for c in cycles(GRAPH) if c not in KNOWN_CIRCLES] == []
+    assert cycles(GRAPH) == []
 
 
 @pytest.mark.parametrize(("old", "new"), sorted(COMPAT_SHIMS.items()))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from console.input.options import add_display_arguments, display_caps
 
@@ -70,7 +70,7 @@ def _resume_in_console(path: Path, caps: TerminalCaps) -> int:
     return run_app(protocol=protocol, data_dir=path.parent.parent, caps=caps)
 
 
-def _resume_simulated(path: Path, meta: dict, *, quiet: bool) -> int:
+def _resume_simulated(path: Path, meta: dict[str, Any], *, quiet: bool) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 

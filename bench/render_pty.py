@@ -15,6 +15,7 @@ import sys
 import tempfile
 import termios
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +49,95 @@ SYNC_QUERY, SYNC_SUPPORTED = b"\x1b[?2026$p", b"\x1b[?2026;2$y"
 KEY_SHOWS = [(b"w", b"forward 0.60"), (b"s", b"forward 0.40")]
 
 
+@dataclass
+class PtyConsole:
+    """A console run in a pseudo-terminal of a given size, read as a terminal would read it."""
+
+    proc: subprocess.Popen[bytes]
+    master: int
+    answers_sync: bool
+
+    @classmethod
+    def start(cls, cols: int, rows: int, fps: int, terminal: str, config: str) -> PtyConsole:
+        tmp = Path(tempfile.mkdtemp(prefix="hmhe-bench-"))
+        (tmp / "c.toml").write_text(config)
+        master, slave = pty.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
+        term_env, answers_sync = TERMINALS[terminal]
+        keep = {
+            k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "NO_COLOR"))
+        }
+        command = [sys.executable, "-m", "console.cli", "run", "--participant", "B01"]
+        command += ["--condition", "hmhe", "--config", str(tmp / "c.toml")]
+        command += ["--data", str(tmp / "data"), "--fps", str(fps)]
+        proc = subprocess.Popen(
+            command,
+            stdin=slave,
+            stdout=slave,
+            stderr=slave,
+            env={**keep, **term_env},
+            start_new_session=True,
+        )
+        os.close(slave)
+        return cls(proc, master, answers_sync)
+
+    def send(self, keys: bytes) -> None:
+        os.write(self.master, keys)
+
+    def read_for(self, duration: float, until: bytes | None = None) -> tuple[int, float | None]:
+        """Bytes read in `duration` s, and how long until `until` appeared (None: it did not)."""
+        total, found, buf = 0, None, b""
+        end = time.monotonic() + duration
+        t0 = time.monotonic()
+        while (now := time.monotonic()) < end:
+            ready, _, _ = select.select([self.master], [], [], end - now)
+            if not ready:
+                continue
+            try:
+                chunk = os.read(self.master, 65536)
+            except OSError:
+                break
+            if self.answers_sync and SYNC_QUERY in chunk:
+                os.write(self.master, SYNC_SUPPORTED)
+            total += len(chunk)
+            if until is not None and found is None:
+                buf = (buf + chunk)[-4096:]
+                if until in buf:
+                    found = time.monotonic() - t0
+                    break
+        return total, found
+
+    def stop(self) -> None:
+        os.killpg(self.proc.pid, signal.SIGTERM)
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        os.close(self.master)
+
+
+def _into_a_turning_trial(console: PtyConsole, warmup: float) -> None:
+    console.read_for(warmup)  # start-up, first full paint of the ready screen
+    console.send(b" ")  # the ready screen: space starts the first trial
+    console.read_for(1.0)  # past the trial screen's settle time, the world's first steps
+    console.send(b"ww")
+    console.read_for(0.5)
+    console.send(b"q")  # turning: the whole arena keeps changing
+    console.read_for(1.0)
+
+
+def _key_to_screen(console: PtyConsole) -> list[float]:
+    """w and s in turn move the forward setpoint between +0.60 and +0.40; each press is timed
+    until the HUD shows its value (NaN when it never does)."""
+    latencies = []
+    for key, shows in KEY_SHOWS * 4:
+        console.read_for(0.3)
+        console.send(key)
+        _, latency = console.read_for(2.0, until=shows)
+        latencies.append(latency if latency is not None else float("nan"))
+    return latencies
+
+
 def pty_bench(
     cols: int,
     rows: int,
@@ -57,80 +147,15 @@ def pty_bench(
     terminal: str = "utf-8, colour",
     config: str = CONFIG,
 ) -> dict[str, float]:
-    tmp = Path(tempfile.mkdtemp(prefix="hmhe-bench-"))
-    (tmp / "c.toml").write_text(config)
-    master, slave = pty.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", rows, cols, 0, 0))
-    term_env, answers_sync = TERMINALS[terminal]
-    keep = {k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "NO_COLOR"))}
-    env = {**keep, **term_env}
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "console.cli",
-            "run",
-            "--participant",
-            "B01",
-            "--condition",
-            "hmhe",
-            "--config",
-            str(tmp / "c.toml"),
-            "--data",
-            str(tmp / "data"),
-            "--fps",
-            str(fps),
-        ],
-        stdin=slave,
-        stdout=slave,
-        stderr=slave,
-        env=env,
-        start_new_session=True,
-    )
-    os.close(slave)
-    ps = psutil.Process(proc.pid)
-
-    def read_for(duration: float, until: bytes | None = None) -> tuple[int, float | None]:
-        total, found, buf = 0, None, b""
-        end = time.monotonic() + duration
-        t0 = time.monotonic()
-        while (now := time.monotonic()) < end:
-            ready, _, _ = select.select([master], [], [], end - now)
-            if not ready:
-                continue
-            try:
-                chunk = os.read(master, 65536)
-            except OSError:
-                break
-            if answers_sync and SYNC_QUERY in chunk:
-                os.write(master, SYNC_SUPPORTED)
-            total += len(chunk)
-            if until is not None and found is None:
-                buf = (buf + chunk)[-4096:]
-                if until in buf:
-                    found = time.monotonic() - t0
-                    break
-        return total, found
-
+    """Traffic, CPU and key-to-screen latency of a console playing a trial in a pty."""
+    console = PtyConsole.start(cols, rows, fps, terminal, config)
     try:
-        read_for(warmup)  # start-up, first full paint of the ready screen
-        os.write(master, b" ")  # the ready screen: space starts the first trial
-        read_for(1.0)  # past the trial screen's settle time, the world's first steps
-        os.write(master, b"ww")
-        read_for(0.5)
-        os.write(master, b"q")  # turning: the whole arena keeps changing
-        read_for(1.0)
+        ps = psutil.Process(console.proc.pid)
+        _into_a_turning_trial(console, warmup)
         cpu0, t0 = ps.cpu_times(), time.monotonic()
-        nbytes, _ = read_for(seconds)
+        nbytes, _ = console.read_for(seconds)
         cpu1, t1 = ps.cpu_times(), time.monotonic()
-        # Key to screen: w and s in turn move the forward setpoint between +0.60 and +0.40;
-        # each press is timed until the HUD shows its value.
-        latencies = []
-        for key, shows in KEY_SHOWS * 4:
-            read_for(0.3)
-            os.write(master, key)
-            _, latency = read_for(2.0, until=shows)
-            latencies.append(latency if latency is not None else float("nan"))
+        latencies = _key_to_screen(console)
         cpu = (cpu1.user - cpu0.user + cpu1.system - cpu0.system) / (t1 - t0)
         return {
             "bytes_per_s": nbytes / (t1 - t0),
@@ -139,12 +164,7 @@ def pty_bench(
             "latency_max_s": float(np.max(latencies)),
         }
     finally:
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-        os.close(master)
+        console.stop()
 
 
 def print_machine() -> None:

@@ -85,6 +85,7 @@ def drawille_render(
     snap: Snapshot, effects: SceneEffects, cols: int, rows: int, geometry, style: SceneStyle
 ) -> str:
     """The same scene with drawille (its `line` and `set`), same viewport and sizes."""
+    # Long because it is the baseline: the whole picture drawn plainly, in drawing order.
     canvas = drawille.Canvas()
     view = Viewport.fit(geometry, cols * 2, rows * 4)
 

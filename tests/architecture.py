@@ -200,3 +200,39 @@ def is_lazy_shim(path: Path, target: str) -> bool:
         elif not (isinstance(node, ast.FunctionDef) and node.name == "__getattr__"):
             return False
     return True
+
+
+# Sizes (issue 19): a module reads whole at about 400 lines, a function at about 60. Longer
+# needs its reason written in it: a comment starting `# Long because` in the function's first lines
+# (or in a module's first 30 lines, for the module).
+MAX_MODULE_LINES = 400
+MAX_FUNCTION_LINES = 60
+SIZE_MARKER = "# Long because"
+SIZED_PACKAGES = (*PACKAGES, "bench")
+
+
+def _has_reason(lines: list[str], start: int, stop: int) -> bool:
+    return any(SIZE_MARKER in line for line in lines[start:stop])
+
+
+def oversized(root: Path = ROOT, packages: Iterable[str] = SIZED_PACKAGES) -> list[Violation]:
+    """Modules over MAX_MODULE_LINES and functions over MAX_FUNCTION_LINES without a reason."""
+    found = []
+    for pkg in packages:
+        for path in sorted((root / pkg).rglob("*.py")):
+            text = path.read_text(encoding="utf-8")
+            lines = text.splitlines()
+            name = str(path.relative_to(root))
+            if len(lines) > MAX_MODULE_LINES and not _has_reason(lines, 0, 30):
+                found.append(Violation(name, f"{len(lines)} lines"))
+            for node in ast.walk(ast.parse(text, filename=name)):
+                if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    continue
+                length = (node.end_lineno or node.lineno) - node.lineno + 1
+                first = node.body[0]  # the docstring, when there is one: the reason follows it
+                reason_by = (first.end_lineno or first.lineno) + 2
+                if length > MAX_FUNCTION_LINES and not _has_reason(
+                    lines, node.lineno - 1, reason_by
+                ):
+                    found.append(Violation(f"{name}:{node.lineno} {node.name}", f"{length} lines"))
+    return found

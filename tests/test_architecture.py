@@ -17,6 +17,7 @@ from tests.architecture import (
     is_lazy_shim,
     layer_of,
     layer_violations,
+    oversized,
     python_modules,
     textual_violations,
     unit_of,
@@ -132,3 +133,17 @@ def test_checker_refuses_a_shim_that_runs_code(tmp_path: Path) -> None:
     shim.write_text('"""x"""\nfrom console.run.headless import *\n')
     assert not is_lazy_shim(shim, "console.run.headless")
     assert is_lazy_shim(ROOT / "console" / "headless.py", "console.run.headless")
+
+
+def test_modules_and_functions_are_small_or_say_why() -> None:
+    assert [str(v) for v in oversized()] == []
+
+
+def test_size_checker_sees_a_long_function_without_a_reason(tmp_path: Path) -> None:
+    body = "".join(f"    x{i} = {i}\n" for i in range(70))
+    (tmp_path / "console").mkdir()
+    (tmp_path / "console" / "long.py").write_text(
+        f"def bare():\n{body}\n\ndef said():\n    # Long because it is a table.\n{body}"
+    )
+    found = [v.module for v in oversized(tmp_path, ["console"])]
+    assert found == ["console/long.py:1 bare"]

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from console.sweep.engines import LocalEngine
+from console.sweep import LocalEngine
 from console.sweep.grid import SessionPlan
 from console.sweep.progress import SweepCounts, SweepProgress
 from console.sweep.task import SessionTask, TaskResult, run_task

@@ -4,29 +4,23 @@
         --trial-seconds 100 --subject approacher --seed 1 --data data --workers 2 [--resume]
 
 Every (participant, condition) pair is one session `<participant>_<condition>`, seeded by the
-rule in `console.seeds`, so the tables are the same whatever `--workers`. Workers are separate
-processes started with "spawn" (pybullet and fork do not mix); each runs one session at a time
-and dies with the parent. SIGINT/SIGTERM/SIGHUP stop every session at its next tick with its
-tables flushed and its status "interrupted"; `--resume` continues them (and skips the complete
-ones).
+rule in `console.seeds`, so the tables are the same whatever `--workers`. The sessions are
+tasks of the engine that runs sweeps (`console.sweep.engines`): with one worker, one after
+another in this process; with more, a pool of worker processes (`console.sweep.local_pool`),
+each running one session at a time and dying with the parent. SIGINT/SIGTERM/SIGHUP stop every
+session at its next tick with its tables flushed and its status "interrupted"; `--resume`
+continues them (and skips the complete ones).
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import multiprocessing as mp
-import queue as queue_module
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
 from console.commands.paths import path_option
 from console.errors import ConsoleError
-
-_worker_stop: Any = None
-_worker_progress: Any = None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -97,8 +91,6 @@ def _jobs(args: argparse.Namespace) -> tuple[list[tuple[str, str]], Any]:
         check_condition(c)
     if len(set(conditions)) != len(conditions):
         raise ConsoleError("--conditions: a condition is repeated")
-    if args.workers < 1:
-        raise ConsoleError("--workers: must be >= 1")
     overrides = parse_overrides(args.set)
     if args.generations is not None:
         overrides["protocol.generations"] = args.generations
@@ -109,56 +101,31 @@ def _jobs(args: argparse.Namespace) -> tuple[list[tuple[str, str]], Any]:
     return [(p, c) for p in participants for c in conditions], config
 
 
-def _init_worker(stop: Any, progress: Any) -> None:
-    import signal
+def _check_existing(folders: list[Path], args: argparse.Namespace, config: Any) -> None:
+    """Sessions already in the store: refused without --resume; with it, each must be the
+    session this run would start (same settings, and not a copy put in another's place)."""
+    from console.run.headless import check_same_run
+    from console.store import session_meta, session_status, sessions_dir
 
-    global _worker_stop, _worker_progress
-    _worker_stop, _worker_progress = stop, progress
-    _die_with_parent()
-    # The parent turns signals into `stop`; a worker must not die of the terminal's SIGINT
-    # before it has flushed its session.
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, signal.SIG_IGN)
-
-
-def _die_with_parent() -> None:
-    """Linux: a worker whose parent was killed (SIGKILL leaves no time to stop it) dies too,
-    instead of running on and holding its session's lock against the `--resume` that follows."""
-    import ctypes
-    import os
-    import signal
-
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
+    existing = [folder for folder in folders if session_status(folder) is not None]
+    if not args.resume:
+        if existing:
+            raise ConsoleError(
+                f"{len(existing)} session(s) already in {sessions_dir(args.data)} "
+                f"(e.g. {existing[0].name}); use --resume to continue them, or another --data"
+            )
         return
-    if os.getppid() == 1:  # the parent was already gone before prctl took effect
-        os._exit(1)
+    for folder in existing:
+        check_same_run(folder, config, args.subject, args.seed)
+        named = (session_meta(folder) or {}).get("session_id")
+        if named != folder.name:  # a copy put in this one's place: its data are another's
+            raise ConsoleError(
+                f"{folder}: its session.json says it is session {named!r}; move it out of "
+                f"{folder.parent} (resume it alone with `resume --allow-renamed`)"
+            )
 
 
-def _run_one(job: dict[str, Any]) -> Any:
-    """One session (in a worker process, or in this one with --workers 1)."""
-    from console.run.headless import run_session
-    from console.run.signals import StopRequest
-
-    stop = job.pop("stop", None)
-    if stop is None:
-        stop = StopRequest()
-        if _worker_stop is not None:
-            stop.also_watch(_worker_stop)
-    on_rating = job.pop("on_rating", None)
-    if on_rating is None and _worker_progress is not None:
-        key = (job["participant_id"], job["condition"])
-
-        def on_rating(done: int, total: int) -> None:
-            _worker_progress.put((key, done, total))
-
-    return run_session(stop=stop, on_rating=on_rating, **job)
-
-
-def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
+def _progress_bar(console: Any, quiet: bool) -> Any:
     from rich.progress import (
         BarColumn,
         MofNCompleteColumn,
@@ -168,42 +135,7 @@ def run(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
-    from console.run.headless import check_same_run, simulated_session_id
-    from console.run.signals import stop_on_signals
-    from console.store import StoreError, session_meta, session_status, sessions_dir
-
-    jobs, config = _jobs(args)
-    data = Path(args.data)
-    folders = [sessions_dir(data) / simulated_session_id(p, c) for p, c in jobs]
-    existing = [folder for folder in folders if session_status(folder) is not None]
-    if args.resume:
-        for folder in existing:
-            check_same_run(folder, config, args.subject, args.seed)
-            named = (session_meta(folder) or {}).get("session_id")
-            if named != folder.name:  # a copy put in this one's place: its data are another's
-                raise ConsoleError(
-                    f"{folder}: its session.json says it is session {named!r}; move it out of "
-                    f"{folder.parent} (resume it alone with `resume --allow-renamed`)"
-                )
-    elif existing:
-        raise ConsoleError(
-            f"{len(existing)} session(s) already in {sessions_dir(data)} "
-            f"(e.g. {existing[0].name}); use --resume to continue them, or another --data"
-        )
-    per_session = config.protocol.generations * config.evolution.n_rated
-    console = Console(stderr=True)
-    results: list[Any] = []
-    fatal: StoreError | None = None
-    failures: list[tuple[str, str]] = []
-    started = time.perf_counter()
-    base = {
-        "data_dir": str(data),
-        "subject": args.subject,
-        "config": config.to_dict(),
-        "seed": args.seed,
-        "resume": args.resume,
-    }
-    progress = Progress(
+    return Progress(
         TextColumn("simulate"),
         BarColumn(),
         MofNCompleteColumn(),
@@ -212,90 +144,66 @@ def run(args: argparse.Namespace) -> int:
         TextColumn("eta"),
         TimeRemainingColumn(),
         console=console,
-        disable=args.quiet,
+        disable=quiet,
         transient=False,
     )
-    with stop_on_signals() as stop, progress:
-        bar = progress.add_task("ratings", total=per_session * len(jobs))
-        done_by: dict[tuple[str, str], int] = {}
 
-        def advance(key: tuple[str, str], done: int) -> None:
-            done_by[key] = done
+
+def _engine(workers: int) -> Any:
+    """One session after another in this process, or a pool of worker processes (made first
+    thing: the pool's server then loads what sessions need while the command checks)."""
+    from console.sweep import InlineEngine, LocalEngine
+
+    if workers < 1:
+        raise ConsoleError("--workers: must be >= 1")
+    return InlineEngine() if workers == 1 else LocalEngine(workers)
+
+
+def run(args: argparse.Namespace) -> int:
+    # Imported here: the console's other commands (and --help) do without the session runner.
+    from rich.console import Console
+
+    from console.run.signals import stop_on_signals
+    from console.store import StoreError, sessions_dir
+    from console.sweep.simulation import run_simulation, simulation_tasks
+
+    engine = _engine(args.workers)
+    jobs, config = _jobs(args)
+    tasks = simulation_tasks(
+        jobs, str(args.data), config.to_dict(), args.subject, args.seed, resume=args.resume
+    )
+    _check_existing([sessions_dir(args.data) / t.plan.session_id for t in tasks], args, config)
+    per_session = config.protocol.generations * config.evolution.n_rated
+    console = Console(stderr=True)
+    started = time.perf_counter()
+    with stop_on_signals() as stop, _progress_bar(console, args.quiet) as progress:
+        bar = progress.add_task("ratings", total=per_session * len(tasks))
+        done_by: dict[str, int] = {}
+
+        def advance(sid: str, done: int, total: int = 0) -> None:
+            done_by[sid] = done
             progress.update(bar, completed=sum(done_by.values()))
 
-        if args.workers == 1:
-            for p, c in jobs:
-                if stop:
-                    break
-                key = (p, c)
-                job = {
-                    **base,
-                    "participant_id": p,
-                    "condition": c,
-                    "stop": stop,
-                    "on_rating": lambda d, t, key=key: advance(key, d),
-                }
-                try:
-                    results.append(_run_one(job))
-                except StoreError as exc:
-                    fatal = exc  # a full or failing disk: every further session would fail too
-                    break
-                except ConsoleError as exc:
-                    failures.append((simulated_session_id(p, c), str(exc)))
-                advance(
-                    key,
-                    per_session
-                    if results and results[-1].status == "complete"
-                    else done_by.get(key, 0),
-                )
-        else:
-            ctx = mp.get_context("spawn")
-            stop_event = ctx.Event()
-            queue = ctx.Queue()  # per-rating progress from the workers
-            with ProcessPoolExecutor(
-                max_workers=args.workers,
-                mp_context=ctx,
-                initializer=_init_worker,
-                initargs=(stop_event, queue),
-            ) as pool:
-                futures: dict[Future[Any], tuple[str, str]] = {
-                    pool.submit(_run_one, {**base, "participant_id": p, "condition": c}): (p, c)
-                    for p, c in jobs
-                }
-                pending = set(futures)
-                while pending:
-                    finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                    with contextlib.suppress(queue_module.Empty):
-                        while True:
-                            key, done, _total = queue.get_nowait()
-                            advance(key, done)
-                    if stop and not stop_event.is_set():
-                        stop_event.set()
-                        for f in pending:
-                            f.cancel()
-                    for f in finished:
-                        key = futures[f]
-                        if f.cancelled():
-                            continue
-                        try:
-                            result = f.result()
-                            results.append(result)
-                            if result.status == "complete":
-                                advance(key, per_session)
-                        except StoreError as exc:
-                            fatal = fatal or exc
-                            stop.set("a store error")
-                        except ConsoleError as exc:
-                            failures.append((f"{key[0]}_{key[1]}", str(exc)))
-                        except Exception as exc:  # noqa: BLE001 - one session's crash is reported
-                            failures.append((f"{key[0]}_{key[1]}", f"{type(exc).__name__}: {exc}"))
-            queue.close()
-    if fatal is not None:
-        raise fatal
-    _summary(console, results, failures, time.perf_counter() - started, stop.reason)
+        def ended(result: Any) -> None:
+            if result.status == "complete":  # a skipped one reports no ratings: fill it
+                advance(result.session_id, per_session)
+
+        outcome = run_simulation(
+            tasks,
+            engine,
+            stop,
+            on_progress=advance,
+            on_session=ended,
+            on_note=lambda message: console.print(message, markup=False, highlight=False),
+        )
+    if outcome.fatal is not None:
+        raise StoreError(outcome.fatal)
+    wall = time.perf_counter() - started
+    _summary(console, outcome.results, outcome.failures, wall, stop.reason)
     if stop:
         return 130
-    return 1 if failures or any(r.status != "complete" for r in results) else 0
+    failed = outcome.failures or any(r.status != "complete" for r in outcome.results)
+    return 1 if failed else 0
 
 
 def _summary(

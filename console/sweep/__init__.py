@@ -5,13 +5,16 @@ Dask distributed cluster, deterministic and resumable.
     outcome = run_sweep(spec, "data", LocalEngine(workers=2))
 
 `console.sweep.spec` reads the spec, `console.sweep.grid` expands it into cells and sessions (ids
-and seeds), `console.sweep.engines` runs the sessions, `console.sweep.manifest` records how they
+and seeds), `console.sweep.engines` says what runs the sessions
+(`local_pool`, `dask_engine`), `console.sweep.manifest` records how they
 group into cells, `console.sweep.runner` ties it together. The sessions land in the ordinary
 session store, so `export` and `analyze` read them like any others.
 """
 
-from console.sweep.engines import DaskEngine, Engine, LocalEngine
+from console.sweep.dask_engine import DaskEngine
+from console.sweep.engines import Engine, InlineEngine
 from console.sweep.grid import Cell, SessionPlan, expand_grid, plan_sessions
+from console.sweep.local_pool import LocalEngine
 from console.sweep.runner import PreparedSweep, SweepOutcome, prepare_sweep, run_sweep
 from console.sweep.spec import SweepSpec, load_spec, parse_spec
 
@@ -19,6 +22,7 @@ __all__ = [
     "Cell",
     "DaskEngine",
     "Engine",
+    "InlineEngine",
     "LocalEngine",
     "PreparedSweep",
     "SessionPlan",

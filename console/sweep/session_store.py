@@ -14,6 +14,7 @@ from typing import Any
 from console.protocol import STATUS_COMPLETE as COMPLETE
 from console.store import session_meta as store_session_meta
 from console.store import sessions_dir
+from console.sweep.task import task_context
 
 
 def session_path(data_dir: str | Path, session_id: str) -> Path:
@@ -48,7 +49,7 @@ def run_planned_session(task: Any) -> str:
 
     plan = task.plan
     config = ExperimentConfig.from_dict(task.config)
-    with stop_on_signals() as stop:
+    with stop_on_signals(task_context().stop) as stop:
         result = run_session(
             task.data_dir,
             plan.participant_id,
@@ -59,6 +60,7 @@ def run_planned_session(task: Any) -> str:
             session_id=plan.session_id,
             resume=True,
             stop=stop,
+            on_rating=task_context().on_rating,
             meta={"sweep": task.meta},
         )
     if result.status != COMPLETE:
@@ -66,3 +68,28 @@ def run_planned_session(task: Any) -> str:
     if result.skipped:
         return "skipped"
     return "resumed" if result.resumed else "completed"
+
+
+def run_simulated_session(task: Any) -> tuple[str, Any]:
+    """One session of `simulate`: the session `<participant>_<condition>` with the study seed,
+    started, or with `task.meta["resume"]` continued or skipped; its `SessionResult` is the
+    detail. An interrupted session is a result like any other (the command reports it)."""
+    from console.run.headless import run_session
+
+    plan, context = task.plan, task_context()
+    result = run_session(
+        task.data_dir,
+        plan.participant_id,
+        plan.condition,
+        plan.subject,
+        task.config,
+        plan.study_seed,
+        resume=bool(task.meta.get("resume")),
+        stop=context.stop,
+        on_rating=context.on_rating,
+    )
+    if result.skipped:
+        return "skipped", result
+    if result.status != COMPLETE:
+        return "interrupted", result
+    return ("resumed" if result.resumed else "completed"), result

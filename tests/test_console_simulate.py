@@ -253,18 +253,31 @@ def test_stop_signals_in_process_stop_at_the_next_tick(tmp_path, sig) -> None:
 
 
 @pytest.mark.slow
-def test_ctrl_c_during_simulate_exits_130_and_resume_completes(tmp_path, capsys) -> None:
-    import threading
+def test_ctrl_c_during_simulate_exits_130_and_resume_completes(
+    tmp_path, capsys, monkeypatch
+) -> None:
+    """The SIGINT is sent at the first session's third rating (a point of the run's progress,
+    not of wall time), so it always lands while a session is under way."""
+    import console.run.headless as headless
 
     args = ["simulate", *ARGS, "--data", str(tmp_path)]
     args[args.index("2")] = "6"  # six generations: long enough to be cut
-    timer = threading.Timer(2.0, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    try:
+    real_run_session, sent = headless.run_session, []
+
+    def run_session(*a, on_rating=None, **kw):
+        def rated(done: int, total: int) -> None:
+            if on_rating is not None:
+                on_rating(done, total)
+            if done == 3 and not sent:
+                sent.append(done)
+                os.kill(os.getpid(), signal.SIGINT)
+
+        return real_run_session(*a, on_rating=rated, **kw)
+
+    with monkeypatch.context() as patch:
+        patch.setattr(headless, "run_session", run_session)
         code = main(args)
-    finally:
-        timer.cancel()
-    assert code == 130
+    assert sent and code == 130
     assert "stopped by signal SIGINT, resume with --resume" in " ".join(
         capsys.readouterr().err.split()
     )

@@ -12,7 +12,8 @@ machine's load falls on both; every pair's ratio is printed, then the median and
 The grid: `--cells` values of `evolution.estimator` x `--replicates` replicates of
 "approacher", HMHE, pool 14, `--generations` generations x 7 trials of `--trial-seconds`
 simulated seconds (defaults: 2 x 4 = 8 short sessions, where starting the workers weighs most).
-The sweep runs in this process (`run_sweep`); its "start" is the time from the call to the
+The sweep runs in this process (`run_sweep`), after the pool's server has been started once
+(as a command does, overlapped with its checks); its "start" is the time from the call to the
 first session starting on a worker (checks, manifest, and the workers' start-up). `simulate`
 runs as the user runs it, a fresh `python -m console.cli simulate` process per run (imports
 and all), with as many sessions (participants S01..SN, HMHE). Dask runs the sweep on a
@@ -241,6 +242,11 @@ def main() -> int:
         f"{args.generations} generations x 7 trials of {args.trial_seconds:g} s (simulated), "
         f"{os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}"
     )
+    # The pool's server starts once per process (a command pays it once, meanwhile checking the
+    # store); started here before the timed runs, so that the first of them does not carry it.
+    start = time.perf_counter()
+    probe_cost(LocalEngine(1), 1)
+    print(f"  pool server start and a first probe: {time.perf_counter() - start:.2f} s (excluded)")
     sweep_runs = pairs(
         args.repeat,
         lambda: timed_sweep(spec, LocalEngine(1)),

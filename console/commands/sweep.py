@@ -90,6 +90,15 @@ def run(args: argparse.Namespace) -> int:
 
         if args.rank_by not in SUMMARIES:
             raise ConsoleError(f"--rank-by: {args.rank_by!r} is not one of: {', '.join(SUMMARIES)}")
+    # A local pool is made before the store is read: its server then loads what the sessions
+    # need meanwhile (see console.sweep.local_pool).
+    engine: DaskEngine | LocalEngine | None = None
+    if not args.dry_run:
+        engine = (
+            DaskEngine(args.scheduler)
+            if args.scheduler
+            else LocalEngine(args.workers if args.workers is not None else _cores())
+        )
     prepared = prepare_sweep(spec, args.data)
     n_done = len(prepared.plans) - len(prepared.to_run)
     out.print(
@@ -113,11 +122,7 @@ def run(args: argparse.Namespace) -> int:
     # SIGTERM and SIGHUP (a dropped SSH link) stop the sweep as Ctrl-C does: the workers'
     # sessions are interrupted cleanly and the next run resumes them.
     previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
-    engine = (
-        DaskEngine(args.scheduler)
-        if args.scheduler
-        else LocalEngine(args.workers if args.workers is not None else _cores())
-    )
+    assert engine is not None  # made above unless --dry-run
     try:
         if isinstance(engine, DaskEngine):
             # Reach the scheduler before anything is written to the store.
@@ -157,8 +162,7 @@ def run(args: argparse.Namespace) -> int:
         print_ranking(out, spec.name, ranking, args.rank_by)
         out.print(f"report: {files[-1]}")
     if outcome.failures:
-        out.print(
-            f"details in {outcome.directory / 'failures.jsonl'}; run the sweep again to retry"
-        )
+        log = outcome.directory / "failures.jsonl" if outcome.directory else "the sweep's folder"
+        out.print(f"details in {log}; run the sweep again to retry")
         return 1
     return 0

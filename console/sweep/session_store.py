@@ -11,10 +11,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from console.protocol import STATUS_COMPLETE as COMPLETE
+from console.protocol import STATUS_COMPLETE
 from console.store import session_meta as store_session_meta
 from console.store import sessions_dir
 from console.sweep.task import task_context
+
+COMPLETE = STATUS_COMPLETE
 
 
 def session_path(data_dir: str | Path, session_id: str) -> Path:

@@ -20,7 +20,6 @@ from typing import Any
 
 from console.errors import ConsoleError
 from console.run.signals import StopRequest
-from console.store import StoreError
 from console.sweep.grid import SessionPlan
 
 # The function that runs one session; "module:function", so a stand-in can replace it in tests.
@@ -110,6 +109,10 @@ def run_task(task: SessionTask, context: TaskContext | None = None) -> TaskResul
         with _lent(context):
             returned = load_runner(task.runner)(task)
     except Exception as exc:  # noqa: BLE001 - reported with its traceback, never swallowed
+        # Here, not at the top: the store's package is heavy, and a pool's parent imports this
+        # module before its workers' server has loaded it (see `local_pool`).
+        from console.store import StoreError
+
         detail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
         return TaskResult(
             session_id=task.plan.session_id,

@@ -13,12 +13,11 @@ worker thread has no channel back but its result); a stop request cancels what h
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Unpack
 
 from console.errors import ConsoleError
-from console.run.signals import StopRequest
-from console.sweep.engines import OnNote, OnProgress, OnResult
-from console.sweep.task import SessionTask, TaskResult, run_task
+from console.sweep.engines import OnNote, OnResult, RunOptions, Tasks
+from console.sweep.task import TaskResult, run_task
 
 
 def _worker_check(data_dir: str, subjects: Sequence[str]) -> str:
@@ -94,13 +93,7 @@ class DaskEngine:
             raise ConsoleError(f"Dask worker {worker}: {problem} ({len(bad)} worker(s) so)")
 
     def run(
-        self,
-        tasks: Sequence[SessionTask],
-        on_result: OnResult,
-        on_note: OnNote,
-        *,
-        on_progress: OnProgress | None = None,
-        stop: StopRequest | None = None,
+        self, tasks: Tasks, on_result: OnResult, on_note: OnNote, **options: Unpack[RunOptions]
     ) -> None:
         from distributed import as_completed
 
@@ -115,7 +108,7 @@ class DaskEngine:
         }
         try:
             for future in as_completed(list(futures), loop=client.loop):  # type: ignore[no-untyped-call]
-                if stop:
+                if options.get("stop"):
                     return  # the finally cancels the rest
                 sid = futures[future]
                 try:

@@ -14,7 +14,7 @@ worker or the order (see `console.sweep.grid` for how ids and seeds are derived)
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Protocol
+from typing import Protocol, TypedDict, Unpack
 
 from console.run.signals import StopRequest
 from console.sweep.task import SessionTask, TaskContext, TaskResult, run_task
@@ -22,6 +22,14 @@ from console.sweep.task import SessionTask, TaskContext, TaskResult, run_task
 OnResult = Callable[[TaskResult], None]
 OnNote = Callable[[str], None]
 OnProgress = Callable[[str, int, int], None]  # session id, ratings done, ratings in all
+Tasks = Sequence[SessionTask]
+
+
+class RunOptions(TypedDict, total=False):
+    """What a caller may add to a run (see `Engine`)."""
+
+    on_progress: OnProgress | None
+    stop: StopRequest | None
 
 
 class Engine(Protocol):
@@ -37,13 +45,7 @@ class Engine(Protocol):
     def workers(self) -> int: ...
 
     def run(
-        self,
-        tasks: Sequence[SessionTask],
-        on_result: OnResult,
-        on_note: OnNote,
-        *,
-        on_progress: OnProgress | None = None,
-        stop: StopRequest | None = None,
+        self, tasks: Tasks, on_result: OnResult, on_note: OnNote, **options: Unpack[RunOptions]
     ) -> None: ...
 
 
@@ -56,15 +58,12 @@ class InlineEngine:
         return 1
 
     def run(
-        self,
-        tasks: Sequence[SessionTask],
-        on_result: OnResult,
-        on_note: OnNote,
-        *,
-        on_progress: OnProgress | None = None,
-        stop: StopRequest | None = None,
+        self, tasks: Tasks, on_result: OnResult, on_note: OnNote, **options: Unpack[RunOptions]
     ) -> None:
-        request = stop if stop is not None else StopRequest()
+        on_progress = options.get("on_progress")
+        request = options.get("stop")
+        if request is None:  # not `or`: an unset request is false
+            request = StopRequest()
         for task in tasks:
             if request:
                 return

@@ -32,13 +32,12 @@ import multiprocessing.connection as mpc
 import multiprocessing.forkserver
 import signal
 from collections import Counter, deque
-from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Unpack
 
 from console.errors import ConsoleError
 from console.run.signals import StopRequest, stop_on_signals
-from console.sweep.engines import OnNote, OnProgress, OnResult
+from console.sweep.engines import OnNote, OnResult, RunOptions, Tasks
 from console.sweep.task import SessionTask, TaskContext, TaskResult, run_task
 
 # What the forkserver imports for its workers: everything a session imports when it runs,
@@ -152,15 +151,9 @@ class LocalEngine:
         return _Worker(process=process, conn=parent)
 
     def run(
-        self,
-        tasks: Sequence[SessionTask],
-        on_result: OnResult,
-        on_note: OnNote,
-        *,
-        on_progress: OnProgress | None = None,
-        stop: StopRequest | None = None,
+        self, tasks: Tasks, on_result: OnResult, on_note: OnNote, **options: Unpack[RunOptions]
     ) -> None:
-        _Run(self, tasks, on_result, on_note, on_progress, stop).loop()
+        _Run(self, tasks, on_result, on_note, options).loop()
 
 
 class _Run:
@@ -169,18 +162,18 @@ class _Run:
     def __init__(
         self,
         engine: LocalEngine,
-        tasks: Sequence[SessionTask],
+        tasks: Tasks,
         on_result: OnResult,
         on_note: OnNote,
-        on_progress: OnProgress | None,
-        stop: StopRequest | None,
+        options: RunOptions,
     ) -> None:
         self.engine = engine
         self.pending: deque[SessionTask] = deque(tasks)
         self.deaths: Counter[str] = Counter()
         self.pool: list[_Worker] = []
-        self.on_result, self.on_note, self.on_progress = on_result, on_note, on_progress
-        self.stop = stop
+        self.on_result, self.on_note = on_result, on_note
+        self.on_progress = options.get("on_progress")
+        self.stop = options.get("stop")
         self.stop_event = engine._ctx.Event()
 
     def _start(self) -> _Worker:

@@ -290,3 +290,25 @@ def test_ctrl_c_during_simulate_exits_130_and_resume_completes(
         json.loads(p.read_text())["status"] == "complete"
         for p in tmp_path.glob("sessions/*/session.json")
     )
+
+
+@pytest.mark.slow
+def test_workers_of_a_killed_simulate_interrupt_their_sessions_and_exit(tmp_path) -> None:
+    """SIGKILL leaves the parent no time to stop its workers: they notice it themselves, and
+    interrupt their sessions (had they run on, the sessions would end complete)."""
+    import psutil
+
+    longer = ["--generations", "6"]  # after ARGS: long enough to be cut
+    proc = _simulate(tmp_path, "--workers", "2", *longer)
+    _wait_for_journal(tmp_path, proc)
+    workers = psutil.Process(proc.pid).children(recursive=True)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    _gone, alive = psutil.wait_procs(workers, timeout=20)
+    assert not alive
+    statuses = [
+        json.loads(p.read_text())["status"] for p in tmp_path.glob("sessions/*/session.json")
+    ]
+    assert "interrupted" in statuses and "running" not in statuses
+    args = ["simulate", *ARGS, *longer, "--data", str(tmp_path), "--workers", "2", "--resume"]
+    assert main(args) == 0

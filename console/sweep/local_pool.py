@@ -15,7 +15,8 @@ Work
     then the result over its pipe. A worker that dies (killed, out of memory, a crash in C code)
     is replaced and its session given to another worker, which resumes it from the store; a
     session whose worker dies `max_attempts` times is reported failed, like Dask's
-    `allowed-failures`. A worker dies with the parent, whatever killed the parent.
+    `allowed-failures`. A worker dies with the parent, whatever killed the parent
+    (`_watch_parent`).
 
 Stopping
     A stop request (`stop`) asks every busy worker's session to interrupt itself at its next
@@ -60,29 +61,32 @@ PRELOAD = (
 POLL_S = 0.1  # how often the parent looks at a stop request while the workers run
 
 
-def _die_with_parent() -> None:
-    """Linux: a worker whose parent was killed (SIGKILL leaves no time to stop it) dies too,
-    instead of running on and holding its session's lock against the run that follows."""
-    import ctypes
+def _watch_parent(alive: mpc.Connection) -> None:
+    """Until the parent dies: then SIGTERM to this worker, whose session interrupts itself at
+    its next tick (or which, idle, just ends), instead of running on and holding the session's
+    lock against the run that follows. The parent never writes to `alive`: it is readable only
+    when the parent's end closes, whatever killed the parent (SIGKILL included). A forked
+    worker's parent is the forkserver, so the kernel's parent-death signal would watch that."""
     import os
+    import threading
 
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        return
-    if os.getppid() == 1:  # the parent was already gone before prctl took effect
-        os._exit(1)
+    def watch() -> None:
+        mpc.wait([alive])
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name="watch-parent", daemon=True).start()
 
 
-def _worker_main(conn: mpc.Connection, stop_event: Any, progress: bool) -> None:
+def _worker_main(
+    conn: mpc.Connection, alive: mpc.Connection, stop_event: Any, progress: bool
+) -> None:
     """A pool worker: run tasks one at a time until told to stop (None) or the pipe closes.
 
     Ctrl-C reaches the whole process group: an idle worker ignores it (the parent stops the
     pool), a busy one interrupts its session cleanly, as it does on SIGTERM or SIGHUP.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent()
+    _watch_parent(alive)
     while True:
         try:
             task = conn.recv()
@@ -114,6 +118,7 @@ def _default_start_method() -> str:
 class _Worker:
     process: Any
     conn: mpc.Connection
+    alive: mpc.Connection  # the parent's end of the worker's `_watch_parent` pipe
     task: SessionTask | None = None
 
 
@@ -143,12 +148,14 @@ class LocalEngine:
 
     def _start(self, stop_event: Any, progress: bool) -> _Worker:
         parent, child = self._ctx.Pipe(duplex=True)
+        watched, alive = self._ctx.Pipe(duplex=False)
         process = self._ctx.Process(
-            target=_worker_main, args=(child, stop_event, progress), daemon=True
+            target=_worker_main, args=(child, watched, stop_event, progress), daemon=True
         )
         process.start()
         child.close()
-        return _Worker(process=process, conn=parent)
+        watched.close()
+        return _Worker(process=process, conn=parent, alive=alive)
 
     def run(
         self, tasks: Tasks, on_result: OnResult, on_note: OnNote, **options: Unpack[RunOptions]
@@ -229,6 +236,7 @@ class _Run:
             return
         self.pool.remove(worker)
         worker.conn.close()
+        worker.alive.close()
         lost = worker.task
         if lost is not None:
             sid = lost.plan.session_id
@@ -257,6 +265,7 @@ def _shutdown(pool: list[_Worker]) -> None:
             pass
     for worker in pool:
         worker.conn.close()  # an interrupted worker then exits instead of waiting for work
+        worker.alive.close()
     for worker in pool:
         worker.process.join(timeout=10)
         if worker.process.is_alive():

@@ -32,6 +32,7 @@ import multiprocessing as mp
 import multiprocessing.connection as mpc
 import multiprocessing.forkserver
 import signal
+import threading
 from collections import Counter, deque
 from dataclasses import dataclass
 from typing import Any, Unpack
@@ -65,20 +66,21 @@ PRELOAD = (
 POLL_S = 0.1  # how often the parent looks at a stop request while the workers run
 
 
-def _watch_parent(alive: mpc.Connection) -> None:
-    """Until the parent dies: then SIGTERM to this worker, whose session interrupts itself at
-    its next tick (or which, idle, just ends), instead of running on and holding the session's
-    lock against the run that follows. The parent never writes to `alive`: it is readable only
-    when the parent's end closes, whatever killed the parent (SIGKILL included). A forked
-    worker's parent is the forkserver, so the kernel's parent-death signal would watch that."""
-    import os
-    import threading
+def _watch_parent(alive: mpc.Connection) -> threading.Event:
+    """An event set when the parent dies, whatever killed it (SIGKILL included): the parent
+    never writes to `alive`, so it turns readable only when the parent's end closes. A busy
+    worker's session watches it and interrupts itself at its next tick (an idle worker sees its
+    task pipe close), instead of running on and holding the session's lock against the run
+    that follows. A forked worker's parent is the forkserver, so the kernel's parent-death
+    signal would watch that one instead."""
+    gone = threading.Event()
 
     def watch() -> None:
         mpc.wait([alive])
-        os.kill(os.getpid(), signal.SIGTERM)
+        gone.set()
 
     threading.Thread(target=watch, name="watch-parent", daemon=True).start()
+    return gone
 
 
 def _worker_main(
@@ -90,7 +92,7 @@ def _worker_main(
     pool), a busy one interrupts its session cleanly, as it does on SIGTERM or SIGHUP.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _watch_parent(alive)
+    parent_gone = _watch_parent(alive)
     while True:
         try:
             task = conn.recv()
@@ -100,6 +102,7 @@ def _worker_main(
             return
         stop = StopRequest()
         stop.also_watch(stop_event)
+        stop.also_watch(parent_gone)
         sid = task.plan.session_id
 
         def on_rating(done: int, total: int, sid: str = sid) -> None:

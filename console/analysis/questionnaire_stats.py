@@ -152,24 +152,7 @@ def fig8_questionnaire(questionnaire: pd.DataFrame) -> Fig8:
     """Score, summarise and compare the questionnaire (see the module docs)."""
     notes: list[str] = []
     scores = administration_scores(questionnaire, notes)
-    per_session = (
-        scores.groupby(
-            ["session_id", "participant_id", "condition", "instrument", "category"], sort=True
-        )["score"]
-        .mean()
-        .reset_index()
-    )
-    counts = per_session.groupby(["participant_id", "condition", "instrument", "category"]).size()
-    if (counts > 1).any():
-        twice = sorted({f"{p} ({c})" for p, c, _, _ in counts[counts > 1].index})
-        notes.append(f"more than one session in a condition, their mean used: {', '.join(twice)}")
-    per_participant = (
-        per_session.groupby(["participant_id", "condition", "instrument", "category"], sort=True)[
-            "score"
-        ]
-        .mean()
-        .reset_index()
-    )
+    per_participant = _participant_scores(scores, notes)
     by_generation = across_sessions(
         scores,
         ["score"],
@@ -182,45 +165,74 @@ def fig8_questionnaire(questionnaire: pd.DataFrame) -> Fig8:
         only = ", ".join(sorted(set(per_participant["condition"])))
         notes.append(f"only one condition ({only}): no paired comparison, condition means only")
     for instrument, frame in per_participant.groupby("instrument", sort=True):
-        categories = list(dict.fromkeys(frame["category"]))
-        block = compare(
-            frame.rename(columns={"score": "value"}), ["category"], [(c,) for c in categories]
-        )
-        labels = category_labels(str(instrument), categories)
-        scale = category_scale(str(instrument))
-        for r in block:
-            r["instrument"] = instrument
-            r["label"] = labels[str(r["category"])]
-            r["scale_min"], r["scale_max"] = scale.get(str(r["category"]), (nan, nan))
-        rows.extend(block)
-        for a, b in {(r["condition_a"], r["condition_b"]) for r in block if r["condition_b"]}:
-            n_pairs = max(
-                int(str(r["n_pairs"]))
-                for r in block
-                if (r["condition_a"], r["condition_b"]) == (a, b)
-            )
-            if n_pairs < 2:
-                notes.append(
-                    f"{instrument}: {n_pairs} participants did both {a} and {b}: paired tests "
-                    "need at least 2, condition means only"
-                )
-            elif n_pairs < MIN_PAIRS_FOR_5_PERCENT:
-                # The exact two-sided signed-rank p is at least 2 / 2^n: 0.0625 for n = 5.
-                notes.append(
-                    f"{instrument}: only {n_pairs} pairs ({a} vs {b}): the two-sided Wilcoxon "
-                    f"p cannot fall below {2 / 2**n_pairs:.3g}, whatever the data"
-                )
-        untestable = [
-            labels[str(r["category"])]
-            for r in block
-            if r["condition_b"] and int(str(r["n_pairs"])) >= 2 and not r["testable"]
-        ]
-        if untestable:
-            notes.append(
-                f"{instrument}: not testable (every participant's difference is 0): "
-                + ", ".join(untestable)
-            )
+        rows.extend(_compare_instrument(str(instrument), frame, notes))
     comparison = pd.DataFrame(rows, columns=FIG8_COLUMNS).assign(
         **policy_columns("Holm across the categories of each instrument")
     )
     return Fig8(scores, per_participant, comparison, by_generation, notes)
+
+
+def _participant_scores(scores: pd.DataFrame, notes: list[str]) -> pd.DataFrame:
+    """participant, condition, instrument, category, score: the mean over the participant's
+    sessions in the condition of each session's mean over its administrations."""
+    per_session = (
+        scores.groupby(
+            ["session_id", "participant_id", "condition", "instrument", "category"], sort=True
+        )["score"]
+        .mean()
+        .reset_index()
+    )
+    counts = per_session.groupby(["participant_id", "condition", "instrument", "category"]).size()
+    if (counts > 1).any():
+        twice = sorted({f"{p} ({c})" for p, c, _, _ in counts[counts > 1].index})
+        notes.append(f"more than one session in a condition, their mean used: {', '.join(twice)}")
+    return (
+        per_session.groupby(["participant_id", "condition", "instrument", "category"], sort=True)[
+            "score"
+        ]
+        .mean()
+        .reset_index()
+    )
+
+
+def _compare_instrument(
+    instrument: str, frame: pd.DataFrame, notes: list[str]
+) -> list[dict[str, object]]:
+    """The paired comparison rows of one instrument's categories (FIG8_COLUMNS), with notes on
+    the pairs too few to test and the categories no test can be made of."""
+    categories = list(dict.fromkeys(frame["category"]))
+    block = compare(
+        frame.rename(columns={"score": "value"}), ["category"], [(c,) for c in categories]
+    )
+    labels = category_labels(instrument, categories)
+    scale = category_scale(instrument)
+    for r in block:
+        r["instrument"] = instrument
+        r["label"] = labels[str(r["category"])]
+        r["scale_min"], r["scale_max"] = scale.get(str(r["category"]), (nan, nan))
+    for a, b in {(r["condition_a"], r["condition_b"]) for r in block if r["condition_b"]}:
+        n_pairs = max(
+            int(str(r["n_pairs"])) for r in block if (r["condition_a"], r["condition_b"]) == (a, b)
+        )
+        if n_pairs < 2:
+            notes.append(
+                f"{instrument}: {n_pairs} participants did both {a} and {b}: paired tests "
+                "need at least 2, condition means only"
+            )
+        elif n_pairs < MIN_PAIRS_FOR_5_PERCENT:
+            # The exact two-sided signed-rank p is at least 2 / 2^n: 0.0625 for n = 5.
+            notes.append(
+                f"{instrument}: only {n_pairs} pairs ({a} vs {b}): the two-sided Wilcoxon "
+                f"p cannot fall below {2 / 2**n_pairs:.3g}, whatever the data"
+            )
+    untestable = [
+        labels[str(r["category"])]
+        for r in block
+        if r["condition_b"] and int(str(r["n_pairs"])) >= 2 and not r["testable"]
+    ]
+    if untestable:
+        notes.append(
+            f"{instrument}: not testable (every participant's difference is 0): "
+            + ", ".join(untestable)
+        )
+    return block

@@ -209,25 +209,12 @@ def _estimation_section(analysis: Analysis) -> list[str]:
     )
 
 
-def report_lines(analysis: Analysis) -> list[str]:
-    """report.md, line by line."""
-    return [
-        *_heading(analysis),
-        *_section("Statistics", policy_text()),
-        *_diversity_section(analysis),
-        *_fitness_section(analysis),
-        *_questionnaire_section(analysis),
-        *_behaviour_section(analysis),
-        *_estimation_section(analysis),
-        *_estimator_sections(analysis),
-    ]
-
-
-def _estimator_sections(analysis: Analysis) -> list[str]:
-    """Estimator diagnostics and the ground truth (`estimator_diagnostics`, `ground_truth`)."""
+def _diagnostics_section(analysis: Analysis) -> list[str]:
+    """The estimates' spread, the unrated elites and their correlations
+    (`estimator_diagnostics`)."""
     summary = analysis.diagnostics_summary
     wide = curve_table(summary) if not summary.empty else summary
-    lines = _section(
+    return _section(
         "Estimator diagnostics",
         [
             "Per generation and condition, mean ± SE across sessions (n): SD of the estimates of",
@@ -246,13 +233,17 @@ def _estimator_sections(analysis: Analysis) -> list[str]:
             else "Not computed (no estimated gene was rated later).",
         ],
     )
+
+
+def _truth_section(analysis: Analysis) -> list[str]:
+    """The simulated participants' true scores (`ground_truth`); none when no session has one."""
     truth = analysis.truth
     if truth is None or truth.sessions[["rated_true_score", "final_elite_score"]].isna().all(
         axis=None
     ):
-        return lines
+        return []
     comparison = truth.comparison
-    lines += _section(
+    return _section(
         "True score (simulated participants)",
         [
             "The participant's noise-free, drift-free score: mean over the last generation's",
@@ -284,4 +275,18 @@ def _estimator_sections(analysis: Analysis) -> list[str]:
             else "No condition pairs.",
         ],
     )
-    return lines
+
+
+def report_lines(analysis: Analysis) -> list[str]:
+    """report.md, line by line."""
+    return [
+        *_heading(analysis),
+        *_section("Statistics", policy_text()),
+        *_diversity_section(analysis),
+        *_fitness_section(analysis),
+        *_questionnaire_section(analysis),
+        *_behaviour_section(analysis),
+        *_estimation_section(analysis),
+        *_diagnostics_section(analysis),
+        *_truth_section(analysis),
+    ]

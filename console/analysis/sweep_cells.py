@@ -212,40 +212,10 @@ def rank_cells(
     head = summary[summary["measure"] == by].rename(columns={"mean": by})
     rows = []
     for condition, part in head.groupby("condition", sort=True):
-        part = part.sort_values([by, "cell_index"], ascending=[False, True], kind="stable")
-        best_id = part["cell_id"].iloc[0]
-        best = per_session[
-            (per_session["cell_id"] == best_id) & (per_session["condition"] == condition)
-        ]
-        for rank, (_, row) in enumerate(part.iterrows(), start=1):
-            other = per_session[
-                (per_session["cell_id"] == row["cell_id"]) & (per_session["condition"] == condition)
-            ]
-            if rank == 1:
-                diff, low, high, n_diff = 0.0, math.nan, math.nan, int(row["n"])
-            else:
-                diff, low, high, n_diff = _difference(
-                    best, other, by, sweep.common_seeds, confidence
-                )
-            rows.append(
-                {
-                    "condition": condition,
-                    "rank": rank,
-                    "cell_id": row["cell_id"],
-                    **{k: row[k] for k in sweep.keys},
-                    "n": int(row["n"]),
-                    by: row[by],
-                    "ci_low": row["ci_low"],
-                    "ci_high": row["ci_high"],
-                    "diff_vs_best": diff,
-                    "diff_ci_low": low,
-                    "diff_ci_high": high,
-                    "diff_n": n_diff,
-                    "diff_method": "paired" if sweep.common_seeds else "welch",
-                    **{m: wide.loc[(row["cell_id"], condition)].get(m, math.nan) for m in context},
-                    "incomplete": int(row["incomplete"]),
-                }
-            )
+        sessions = per_session[per_session["condition"] == condition]
+        for row in _ranked(sweep, str(condition), part, sessions, by, confidence):
+            means = wide.loc[(row["cell_id"], condition)]
+            rows.append({**row, **{m: means.get(m, math.nan) for m in context}})
     columns = [
         "condition",
         "rank",
@@ -264,3 +234,43 @@ def rank_cells(
         "incomplete",
     ]
     return pd.DataFrame(rows, columns=columns)
+
+
+def _ranked(
+    sweep: SweepData,
+    condition: str,
+    part: pd.DataFrame,
+    sessions: pd.DataFrame,
+    by: str,
+    confidence: float,
+) -> list[dict[str, object]]:
+    """The cells of one condition best first, each with its difference from the best one. PART:
+    their `cell_summary` rows of BY; SESSIONS: the condition's `session_summaries`."""
+    part = part.sort_values([by, "cell_index"], ascending=[False, True], kind="stable")
+    best = sessions[sessions["cell_id"] == part["cell_id"].iloc[0]]
+    rows: list[dict[str, object]] = []
+    for rank, (_, row) in enumerate(part.iterrows(), start=1):
+        if rank == 1:
+            diff, low, high, n_diff = 0.0, math.nan, math.nan, int(row["n"])
+        else:
+            other = sessions[sessions["cell_id"] == row["cell_id"]]
+            diff, low, high, n_diff = _difference(best, other, by, sweep.common_seeds, confidence)
+        rows.append(
+            {
+                "condition": condition,
+                "rank": rank,
+                "cell_id": row["cell_id"],
+                **{k: row[k] for k in sweep.keys},
+                "n": int(row["n"]),
+                by: row[by],
+                "ci_low": row["ci_low"],
+                "ci_high": row["ci_high"],
+                "diff_vs_best": diff,
+                "diff_ci_low": low,
+                "diff_ci_high": high,
+                "diff_n": n_diff,
+                "diff_method": "paired" if sweep.common_seeds else "welch",
+                "incomplete": int(row["incomplete"]),
+            }
+        )
+    return rows

@@ -107,6 +107,15 @@ def write_sweep_report(
     _plot_curves(curves, DIVERSITY, labels, f"Fig. 6 per cell: {name}", folder / "fig6_cells.png")
     _plot_curves(curves, FITNESS, labels, f"Fig. 7 per cell: {name}", folder / "fig7_cells.png")
     written += [folder / "fig6_cells.png", folder / "fig7_cells.png"]
+    with atomic_path(folder / "report.md") as tmp:
+        tmp.write_text(_report_text(sweep, ranking, rank_by, confidence), encoding="utf-8")
+    written.append(folder / "report.md")
+    return sweep, ranking, written
+
+
+def _report_text(sweep: SweepData, ranking: pd.DataFrame, rank_by: str, confidence: float) -> str:
+    """report.md: the sweep's cells, its ranking and its figures."""
+    name = sweep.name
     counts = sweep.sessions["status"].value_counts().to_dict()
     cell_list = pd.DataFrame(
         [
@@ -135,10 +144,7 @@ def write_sweep_report(
         "![Fig. 7 per cell](fig7_cells.png)",
         "",
     ]
-    with atomic_path(folder / "report.md") as tmp:
-        tmp.write_text("\n".join(lines), encoding="utf-8")
-    written.append(folder / "report.md")
-    return sweep, ranking, written
+    return "\n".join(lines)
 
 
 def print_ranking(console: object, name: str, ranking: pd.DataFrame, by: str) -> None:

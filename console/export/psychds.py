@@ -30,19 +30,25 @@ zone); where two tables use one name, their descriptions are joined.
 from __future__ import annotations
 
 import json
+import tomllib
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import pandas as pd
 
 from console.errors import ConsoleError
+from console.export.writer import (
+    ExportResult,
+    atomic_path,
+    export_tables,
+    write_csv,
+    write_dictionary,
+)
+from console.plan.study_plan import plan_path
+from console.store.dataset import Dataset
 from console.store.export_layout import is_keyword, is_keyword_value
 from console.store.files import make_private_dir
-
-if TYPE_CHECKING:
-    from console.export.writer import ExportResult
-    from console.store.dataset import Dataset
 
 
 def keyword_value(text: str) -> str:
@@ -101,8 +107,6 @@ def study_metadata(data_root: Path, given: Mapping[str, Any] | None) -> dict[str
     """Name, description, authors, licence and keywords of the dataset: GIVEN (export flags, or
     a metadata file's [study] section) over the `study` entry of the study plan (DATA/study.json),
     never the data folder's name. Unknown keys are refused by name."""
-    from console.plan.study_plan import plan_path
-
     merged: dict[str, Any] = {}
     plan = plan_path(data_root)
     if plan.is_file():
@@ -127,8 +131,6 @@ def study_metadata(data_root: Path, given: Mapping[str, Any] | None) -> dict[str
 
 def load_metadata_file(path: str | Path) -> dict[str, Any]:
     """The [study] section of a TOML file (name, description, authors, license, keywords)."""
-    import tomllib
-
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)
@@ -188,17 +190,8 @@ def write_psychds(
     metadata: Mapping[str, Any] | None = None,
 ) -> None:
     """Write STUDY as a Psych-DS dataset into OUT (see the module docs for the layout)."""
-    from console.export.writer import atomic_path, export_tables, write_csv, write_dictionary
-
     meta = study_metadata(study.root, metadata)
-    name = str(meta.get("name") or UNNAMED)
-    if "name" not in meta:
-        result.notes.append(
-            f"the dataset is named {UNNAMED!r}: give --name (and --author, --license) "
-            "or a study plan entry before publishing it"
-        )
-    if "license" not in meta:
-        result.notes.append("no licence given (--license, e.g. CC-BY-4.0)")
+    name = _dataset_name(meta, result.notes)
     sid = keyword_value(study_id or name)[:40]
     data_dir = out / "data"
     docs_dir = out / "documentation"
@@ -214,21 +207,53 @@ def write_psychds(
     dictionary_path = docs_dir / "data_dictionary.csv"
     dictionary = write_dictionary(dictionary_path, schemas)
     result.dictionary = dictionary
+    summary = _study_summary(study, sorted(schemas))
+    description = f"{meta['description']} {summary}" if meta.get("description") else summary
+    doc = dataset_description(
+        name=name, description=description, dictionary=dictionary, extra=_published(meta)
+    )
+    path = out / "dataset_description.json"
+    _write_text(path, json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+    readme = out / "README.md"
+    data_files = [p.name for p in result.files if p.parent == data_dir]
+    sidecars = [p.name for p in result.files if p.parent == docs_dir and p.suffix == ".json"]
+    _write_text(readme, readme_text(doc, data_files, sidecars))
+    result.files += [dictionary_path, path, readme]
+
+
+def _dataset_name(meta: Mapping[str, Any], notes: list[str]) -> str:
+    """The dataset's name, with a note for each thing a published dataset should have and META
+    lacks."""
+    if "name" not in meta:
+        notes.append(
+            f"the dataset is named {UNNAMED!r}: give --name (and --author, --license) "
+            "or a study plan entry before publishing it"
+        )
+    if "license" not in meta:
+        notes.append("no licence given (--license, e.g. CC-BY-4.0)")
+    return str(meta.get("name") or UNNAMED)
+
+
+def _study_summary(study: Dataset, tables: list[str]) -> str:
+    """What the data are: sessions, participants, conditions, statuses and TABLES."""
     conditions = sorted({s.condition for s in study.sessions})
     participants = sorted({s.participant_id for s in study.sessions})
     statuses = sorted({s.status for s in study.sessions})
-    summary = (
+    return (
         "Interactive Evolutionary Computation of a simulated communication robot's behaviour, "
         "with and without Human-Machine Hybrid Evaluation (HMHE). "
         f"{len(study.sessions)} sessions of {len(participants)} participants in conditions "
         f"{', '.join(conditions)}; session statuses: {', '.join(statuses)} (column "
         "session_status on every row). Tables: "
-        + ", ".join(sorted(schemas))
+        + ", ".join(tables)
         + ". One row per trial, per individual per generation, per generation, per "
         "questionnaire item answer, per event"
-        + (", per telemetry tick." if "telemetry" in schemas else ".")
+        + (", per telemetry tick." if "telemetry" in tables else ".")
     )
-    description = f"{meta['description']} {summary}" if meta.get("description") else summary
+
+
+def _published(meta: Mapping[str, Any]) -> dict[str, Any]:
+    """The dataset description's keywords, authors and licence from META."""
     extra: dict[str, Any] = {
         "keywords": list(
             meta.get("keywords")
@@ -239,15 +264,10 @@ def write_psychds(
         extra["author"] = [{"@type": "Person", "name": str(a)} for a in meta["authors"]]
     if meta.get("license"):
         extra["license"] = str(meta["license"])
-    doc = dataset_description(
-        name=name, description=description, dictionary=dictionary, extra=extra
-    )
-    path = out / "dataset_description.json"
+    return extra
+
+
+def _write_text(path: Path, text: str) -> None:
+    """TEXT into PATH, atomically."""
     with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
-    readme = out / "README.md"
-    data_files = [p.name for p in result.files if p.parent == data_dir]
-    sidecars = [p.name for p in result.files if p.parent == docs_dir and p.suffix == ".json"]
-    with atomic_path(readme) as tmp:
-        tmp.write_text(readme_text(doc, data_files, sidecars), encoding="utf-8")
-    result.files += [dictionary_path, path, readme]
+        tmp.write_text(text, encoding="utf-8")

@@ -10,15 +10,19 @@ elites are ringed. Drawn on matplotlib's Agg canvas (no display, no pyplot state
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from console.errors import ConsoleError
-from console.lineage.genealogy import Genealogy
+from console.export.writer import atomic_path
+from console.lineage.genealogy import Gene, Genealogy, Key
 
 FORMATS = (".png", ".svg")
 _EDGE = {"copy": ("tab:blue", "-", 2.2), "a": ("0.35", "-", 0.8), "b": ("0.35", "--", 0.8)}
@@ -39,16 +43,43 @@ def lineage_figure(genealogy: Genealogy, title: str = "") -> Figure:
     fig = Figure(figsize=(max(6.0, 1.1 * len(gens) + 2.0), max(4.0, 0.2 * pool + 1.5)))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    every = list(genealogy.genes.values())
-    ax.scatter(
-        [g.generation + 1 for g in every],
-        [g.individual for g in every],
-        s=4,
-        color="0.85",
-        zorder=1,
-    )
+    _draw_pool(ax, genealogy)
     finals = genealogy.final_elites()
     line = genealogy.ancestors(finals)
+    _draw_edges(ax, genealogy, line)
+    _draw_nodes(ax, [genealogy.genes[k] for k in sorted(line)])
+    _scatter(ax, finals, s=150, facecolors="none", edgecolors="black", linewidths=1.0, zorder=3)
+    ax.set_xlabel("generation")
+    ax.set_ylabel("pool index")
+    ax.set_xlim(min(gens) + 0.5, max(gens) + 1.9)
+    ax.set_ylim(pool - 0.5, -0.8)  # index 0 at the top
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.legend(
+        handles=_legend_handles(),
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        fontsize=7,
+        frameon=False,
+    )
+    ax.set_title(title or "Lineage of the final generation's elites", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _scatter(ax: Axes, genes: Iterable[Gene], **style: Any) -> None:
+    """GENES at (generation, pool index); x counts generations from 1."""
+    points = list(genes)
+    ax.scatter([g.generation + 1 for g in points], [g.individual for g in points], **style)
+
+
+def _draw_pool(ax: Axes, genealogy: Genealogy) -> None:
+    """Every gene of every pool, a faint dot."""
+    _scatter(ax, genealogy.genes.values(), s=4, color="0.85", zorder=1)
+
+
+def _draw_edges(ax: Axes, genealogy: Genealogy, line: Iterable[Key]) -> None:
+    """Each gene of the ancestry joined to its parents, styled by the parent's role."""
     for key in line:
         gene = genealogy.genes[key]
         for parent, role in genealogy.parents(gene):
@@ -61,12 +92,14 @@ def lineage_figure(genealogy: Genealogy, title: str = "") -> Figure:
                 linewidth=width,
                 zorder=2,
             )
-    nodes = [genealogy.genes[k] for k in sorted(line)]
+
+
+def _draw_nodes(ax: Axes, nodes: list[Gene]) -> None:
+    """The ancestry's genes: filled if rated, open if estimated, each with its fitness."""
     for rated in (True, False):
-        part = [g for g in nodes if g.rated == rated]
-        ax.scatter(
-            [g.generation + 1 for g in part],
-            [g.individual for g in part],
+        _scatter(
+            ax,
+            (g for g in nodes if g.rated == rated),
             s=36,
             marker="o",
             facecolors="tab:red" if rated else "white",
@@ -84,61 +117,39 @@ def lineage_figure(genealogy: Genealogy, title: str = "") -> Figure:
             fontsize=6,
             zorder=4,
         )
-    ax.scatter(
-        [g.generation + 1 for g in finals],
-        [g.individual for g in finals],
-        s=150,
-        facecolors="none",
-        edgecolors="black",
-        linewidths=1.0,
-        zorder=3,
-    )
-    ax.set_xlabel("generation")
-    ax.set_ylabel("pool index")
-    ax.set_xlim(min(gens) + 0.5, max(gens) + 1.9)
-    ax.set_ylim(pool - 0.5, -0.8)  # index 0 at the top
-    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    ax.legend(
-        handles=[
-            Line2D([], [], marker="o", color="tab:red", linestyle="", label="rated (rating)"),
-            Line2D(
-                [],
-                [],
-                marker="o",
-                color="tab:red",
-                markerfacecolor="white",
-                linestyle="",
-                label="estimated (~estimate)",
-            ),
-            Line2D(
-                [],
-                [],
-                marker="o",
-                color="black",
-                markerfacecolor="none",
-                markersize=11,
-                linestyle="",
-                label="final elite",
-            ),
-            Line2D([], [], color="tab:blue", linewidth=2.2, label="elite copy"),
-            Line2D([], [], color="0.35", label="first parent"),
-            Line2D([], [], color="0.35", linestyle="--", label="second parent"),
-        ],
-        loc="upper left",
-        bbox_to_anchor=(1.01, 1.0),
-        fontsize=7,
-        frameon=False,
-    )
-    ax.set_title(title or "Lineage of the final generation's elites", fontsize=9)
-    fig.tight_layout()
-    return fig
+
+
+def _legend_handles() -> list[Line2D]:
+    """One proxy line per kind of marker and edge (new ones per figure: artists are not shared)."""
+    return [
+        Line2D([], [], marker="o", color="tab:red", linestyle="", label="rated (rating)"),
+        Line2D(
+            [],
+            [],
+            marker="o",
+            color="tab:red",
+            markerfacecolor="white",
+            linestyle="",
+            label="estimated (~estimate)",
+        ),
+        Line2D(
+            [],
+            [],
+            marker="o",
+            color="black",
+            markerfacecolor="none",
+            markersize=11,
+            linestyle="",
+            label="final elite",
+        ),
+        Line2D([], [], color="tab:blue", linewidth=2.2, label="elite copy"),
+        Line2D([], [], color="0.35", label="first parent"),
+        Line2D([], [], color="0.35", linestyle="--", label="second parent"),
+    ]
 
 
 def draw_lineage(genealogy: Genealogy, out: str | Path, title: str = "") -> Path:
     """Write the figure to OUT (.png or .svg), atomically and owner-only."""
-    from console.export.writer import atomic_path
-
     path = Path(out)
     fmt = figure_format(path)
     fig = lineage_figure(genealogy, title)

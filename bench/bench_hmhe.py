@@ -85,58 +85,78 @@ def baseline(
     state = {
         "pop": rng.uniform(config.init_low, config.init_high, (config.pool_size, GENOME_LENGTH))
     }
-    side = 6
-    rows = [0, 0, side - 1, side - 1, side // 2, 0, side - 1]
-    cols = [0, side - 1, 0, side - 1, side // 2, side // 2, side // 2]
-    anchors = np.ravel_multi_index((rows, cols), (side, side))
-    n_elite = hmhe.elite_count(config.pool_size, config.elite_fraction)
 
     def generation() -> float:
         t0 = time.perf_counter()
         pop = state["pop"]
-        n = len(pop)
-        som = MiniSom(
-            side,
-            side,
-            GENOME_LENGTH,
-            sigma=3.0,
-            learning_rate=0.5,
-            topology="hexagonal",
-            random_seed=seed,
-        )
-        som.pca_weights_init(pop)
-        updates = config.som_epochs * n
-        t_som = time.perf_counter()
-        som.train(pop, min(updates, som_cap), random_order=True)
-        extra = (time.perf_counter() - t_som) * (updates / min(updates, som_cap) - 1)
-        weights = som.get_weights().reshape(-1, GENOME_LENGTH)
-        _, rated = linear_sum_assignment(cdist(weights[anchors], pop))
+        rated, extra = _som_picks(pop, config, seed, som_cap)
         ratings = ratings_for(pop[rated])
-        fitness = np.empty(n)
-        unrated = np.setdiff1d(np.arange(n), rated)
+        fitness = np.empty(len(pop))
+        unrated = np.setdiff1d(np.arange(len(pop)), rated)
         fitness[rated] = ratings
         fitness[unrated] = estimate_fitness(pop[unrated], pop[rated], ratings, config.estimator)
-        individuals = [creator.BenchIndividual(row) for row in pop.tolist()]
-        for ind, f in zip(individuals, fitness, strict=True):
-            ind.fitness.values = (float(f),)
-        nxt = [creator.BenchIndividual(ind) for ind in tools.selBest(individuals, n_elite)]
-        children = n - n_elite
-        bred = min(children, breed_cap)
-        t_breed = time.perf_counter()
-        parents = tools.selRoulette(individuals, 2 * bred)
-        for a, b in zip(parents[::2], parents[1::2], strict=True):
-            child, other = creator.BenchIndividual(a), creator.BenchIndividual(b)
-            tools.cxTwoPoint(child, other)
-            tools.mutGaussian(
-                child, mu=0.0, sigma=config.mutation_sigma, indpb=config.mutation_prob
-            )
-            nxt.append(child)
-        extra += (time.perf_counter() - t_breed) * (children / bred - 1 if bred else 0.0)
-        nxt += nxt[n_elite : n_elite + children - bred]  # keep the pool size
+        nxt, breed_extra = _deap_next_pool(pop, fitness, config, breed_cap)
+        extra += breed_extra
         state["pop"] = np.clip(np.asarray(nxt), config.gene_low, config.gene_high)
         return time.perf_counter() - t0 + extra
 
     return generation
+
+
+_SIDE = 6
+# The 7 anchors: the grid's 4 corners, its centre, the middles of its two long sides.
+_ROWS = [0, 0, _SIDE - 1, _SIDE - 1, _SIDE // 2, 0, _SIDE - 1]
+_COLS = [0, _SIDE - 1, 0, _SIDE - 1, _SIDE // 2, _SIDE // 2, _SIDE // 2]
+_ANCHORS = np.ravel_multi_index((_ROWS, _COLS), (_SIDE, _SIDE))
+
+
+def _som_picks(
+    pop: np.ndarray, config: EvolutionConfig, seed: int, som_cap: int
+) -> tuple[np.ndarray, float]:
+    """The genes MiniSom's anchor neurons pick, and the seconds its updates beyond the cap
+    would have taken."""
+    som = MiniSom(
+        _SIDE,
+        _SIDE,
+        GENOME_LENGTH,
+        sigma=3.0,
+        learning_rate=0.5,
+        topology="hexagonal",
+        random_seed=seed,
+    )
+    som.pca_weights_init(pop)
+    updates = config.som_epochs * len(pop)
+    t_som = time.perf_counter()
+    som.train(pop, min(updates, som_cap), random_order=True)
+    extra = (time.perf_counter() - t_som) * (updates / min(updates, som_cap) - 1)
+    weights = som.get_weights().reshape(-1, GENOME_LENGTH)
+    _, rated = linear_sum_assignment(cdist(weights[_ANCHORS], pop))
+    return rated, extra
+
+
+def _deap_next_pool(
+    pop: np.ndarray, fitness: np.ndarray, config: EvolutionConfig, breed_cap: int
+) -> tuple[list[list[float]], float]:
+    """DEAP's next pool (elites, then children; unclipped), and the seconds its children beyond
+    the cap would have taken."""
+    n = len(pop)
+    n_elite = hmhe.elite_count(config.pool_size, config.elite_fraction)
+    individuals = [creator.BenchIndividual(row) for row in pop.tolist()]
+    for ind, f in zip(individuals, fitness, strict=True):
+        ind.fitness.values = (float(f),)
+    nxt = [creator.BenchIndividual(ind) for ind in tools.selBest(individuals, n_elite)]
+    children = n - n_elite
+    bred = min(children, breed_cap)
+    t_breed = time.perf_counter()
+    parents = tools.selRoulette(individuals, 2 * bred)
+    for a, b in zip(parents[::2], parents[1::2], strict=True):
+        child, other = creator.BenchIndividual(a), creator.BenchIndividual(b)
+        tools.cxTwoPoint(child, other)
+        tools.mutGaussian(child, mu=0.0, sigma=config.mutation_sigma, indpb=config.mutation_prob)
+        nxt.append(child)
+    extra = (time.perf_counter() - t_breed) * (children / bred - 1 if bred else 0.0)
+    nxt += nxt[n_elite : n_elite + children - bred]  # keep the pool size
+    return nxt, extra
 
 
 def timed(fn: Callable[[], None]) -> Callable[[], float]:

@@ -37,7 +37,12 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from console.config import ExperimentConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -45,15 +50,62 @@ sys.path.insert(0, str(ROOT))
 
 def one(generations: int, seconds: float) -> dict[str, float]:
     """Run one session in this process and measure it."""
+    # Imported here: only the measuring subprocess (`--one`) loads the console.
     import resource
 
-    import sim
-    import sim.participants as participants
     from console.config import ExperimentConfig
     from console.run.headless import run_session
 
     timers = {"world": 0.0, "participant": 0.0}
     clock = time.process_time
+    start = {"cpu": 0.0}  # the process time the session starts at, set below
+    _time_world_and_participant(timers, clock)
+    per_generation = _time_generations(timers, start, clock)
+    config = ExperimentConfig().with_overrides(
+        {
+            "protocol.generations": generations,
+            "protocol.trial_seconds": seconds,
+            "protocol.min_trial_seconds": seconds,
+        }
+    )
+    _warm_up(config)
+    timers["world"] = 0.0
+    setup_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    with tempfile.TemporaryDirectory() as data:
+        wall, cpu = time.perf_counter(), clock()
+        start["cpu"] = cpu
+        result = run_session(data, "B01", "hmhe", "approacher", config, seed=1)
+        cpu, wall = clock() - cpu, time.perf_counter() - wall
+        folder = result.path
+        sizes = {p.name: p.stat().st_size for p in folder.iterdir() if p.is_file()}
+        sizes["telemetry"] = sum(p.stat().st_size for p in folder.glob("telemetry/*.parquet"))
+    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    session = cpu - timers["world"] - timers["participant"]
+    return {
+        "generations": generations,
+        "trial_s": seconds,
+        "ticks": result.ticks,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "world_s": timers["world"],
+        "participant_s": timers["participant"],
+        "session_s": session,
+        "overhead_pct": 100 * session / timers["world"],
+        "overhead_with_participant_pct": 100 * (session + timers["participant"]) / timers["world"],
+        "setup_rss_mb": setup_rss,
+        "peak_rss_mb": peak_rss,
+        "journal_mb": sizes.get("journal.jsonl", 0) / 2**20,
+        "telemetry_mb": sizes["telemetry"] / 2**20,
+        "per_generation": per_generation,
+    }
+
+
+def _time_world_and_participant(timers: dict[str, float], clock: Callable[[], float]) -> None:
+    """Add the time spent in `sim.World.step` to timers["world"], and in the simulated
+    participant's methods to timers["participant"], for every world and participant made from
+    now on."""
+    import sim
+    import sim.participants as participants
 
     class TimedWorld(sim.World):
         def step(self, command=None):  # type: ignore[no-untyped-def]
@@ -84,6 +136,12 @@ def one(generations: int, seconds: float) -> dict[str, float]:
     sim.World = TimedWorld  # run_session imports World and load_participant when called
     participants.load_participant = timed_load
 
+
+def _time_generations(
+    timers: dict[str, float], start: dict[str, float], clock: Callable[[], float]
+) -> list[dict[str, float]]:
+    """A list that gets, at each generation's last rating, the session's CPU time in that
+    generation beyond the world and the participant and the pause that rating took."""
     from console.protocol import ExperimentProtocol
 
     per_generation: list[dict[str, float]] = []
@@ -98,63 +156,30 @@ def one(generations: int, seconds: float) -> dict[str, float]:
         finally:
             if self.generation != before:  # this was the generation's last rating
                 pause = time.perf_counter() - t
-                spent = clock() - start_cpu - timers["world"] - timers["participant"]
+                spent = clock() - start["cpu"] - timers["world"] - timers["participant"]
                 per_generation.append({"pause_s": pause, "session_s": spent - mark["session"]})
                 mark["session"] = spent
 
     ExperimentProtocol.submit_rating = timed_submit  # type: ignore[method-assign]
+    return per_generation
 
-    config = ExperimentConfig().with_overrides(
-        {
-            "protocol.generations": generations,
-            "protocol.trial_seconds": seconds,
-            "protocol.min_trial_seconds": seconds,
-        }
-    )
-    # Warm-up: everything imported and one world built, so the session's figures are its own.
+
+def _warm_up(config: ExperimentConfig) -> None:
+    """Everything imported and one world built, so the session's figures are its own."""
     # pandas too: pyarrow loads it on its first conversion from Python objects.
+    import numpy as np
     import pandas  # noqa: F401
     import pyarrow.ipc  # noqa: F401
     import pyarrow.parquet  # noqa: F401
 
     import hmhe  # noqa: F401
     import questionnaires  # noqa: F401
+    import sim
     import sim.features  # noqa: F401
 
     with sim.World(config.world, seed=0) as w:
-        import numpy as np
-
         w.reset(np.zeros(28))
         w.step(sim.HumanCommand())
-    timers["world"] = 0.0
-    setup_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    with tempfile.TemporaryDirectory() as data:
-        wall, cpu = time.perf_counter(), clock()
-        start_cpu = cpu
-        result = run_session(data, "B01", "hmhe", "approacher", config, seed=1)
-        cpu, wall = clock() - cpu, time.perf_counter() - wall
-        folder = result.path
-        sizes = {p.name: p.stat().st_size for p in folder.iterdir() if p.is_file()}
-        sizes["telemetry"] = sum(p.stat().st_size for p in folder.glob("telemetry/*.parquet"))
-    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    session = cpu - timers["world"] - timers["participant"]
-    return {
-        "generations": generations,
-        "trial_s": seconds,
-        "ticks": result.ticks,
-        "wall_s": wall,
-        "cpu_s": cpu,
-        "world_s": timers["world"],
-        "participant_s": timers["participant"],
-        "session_s": session,
-        "overhead_pct": 100 * session / timers["world"],
-        "overhead_with_participant_pct": 100 * (session + timers["participant"]) / timers["world"],
-        "setup_rss_mb": setup_rss,
-        "peak_rss_mb": peak_rss,
-        "journal_mb": sizes.get("journal.jsonl", 0) / 2**20,
-        "telemetry_mb": sizes["telemetry"] / 2**20,
-        "per_generation": per_generation,
-    }
 
 
 def measure(generations: int, seconds: float) -> dict[str, float]:

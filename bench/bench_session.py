@@ -104,6 +104,7 @@ def _time_world_and_participant(timers: dict[str, float], clock: Callable[[], fl
     """Add the time spent in `sim.World.step` to timers["world"], and in the simulated
     participant's methods to timers["participant"], for every world and participant made from
     now on."""
+    import console.run.player as player
     import sim
     import sim.participants as participants
 
@@ -133,8 +134,9 @@ def _time_world_and_participant(timers: dict[str, float], clock: Callable[[], fl
             setattr(p, name, timed(getattr(p, name)))
         return p
 
-    sim.World = TimedWorld  # run_session imports World and load_participant when called
-    participants.load_participant = timed_load
+    sim.World = TimedWorld  # run_session looks World up in sim when it is called
+    # The session's player bound load_participant when it was imported: replace its name too.
+    participants.load_participant = player.load_participant = timed_load
 
 
 def _time_generations(

@@ -85,3 +85,66 @@ def test_an_export_without_participant_states_says_what_it_could_not_compute(
     report = (tmp_path / "o" / "report.md").read_text()
     assert "final_elite_score NOT computed for 6 sessions" in report
     assert "the export holds no participant state" in report
+
+
+SWEEP_SPEC = """
+[sweep]
+name = "tiny"
+conditions = ["hmhe", "iec"]
+subjects = ["approacher"]
+replicates = 1
+generations = 1
+trial_seconds = 1
+seed = 3
+
+[grid]
+"evolution.pool_size" = [10, 14]
+"""
+
+
+@pytest.fixture(scope="module")
+def sweep_store(tmp_path_factory) -> Path:
+    """Two cells of a sweep, each with an HMHE and an IEC session of one simulated subject."""
+    from console.sweep import LocalEngine, load_spec, run_sweep
+
+    root = tmp_path_factory.mktemp("sweep")
+    (root / "tiny.toml").write_text(SWEEP_SPEC)
+    data = root / "data"
+    outcome = run_sweep(load_spec(root / "tiny.toml"), data, LocalEngine(1), show_progress=False)
+    assert outcome.counts.completed == 4 and not outcome.failures
+    return data
+
+
+@pytest.mark.parametrize("fmt", ["parquet", "csv", "psych-ds"])
+def test_a_sweeps_export_keeps_each_sessions_cell(
+    sweep_store: Path, tmp_path: Path, fmt: str
+) -> None:
+    import json
+
+    import pandas as pd
+
+    from console.analysis.method_comparison import method_measures
+    from console.store.dataset import read_dataset
+
+    flags = ["--no-figures"]
+    assert main(["analyze", str(sweep_store), "--out", str(tmp_path / "from-store"), *flags]) == 0
+    exported = tmp_path / "export"
+    assert main(["export", str(sweep_store), "--out", str(exported), "--format", fmt]) == 0
+    assert main(["analyze", str(exported), "--out", str(tmp_path / "from-export"), *flags]) == 0
+    expected = sorted((tmp_path / "from-store").glob("*.csv"))
+    assert len(expected) > 10
+    for path in expected:
+        got = tmp_path / "from-export" / path.name
+        assert got.read_bytes() == path.read_bytes(), path.name
+    cells = {
+        f"tiny/{json.loads(p.read_text())['sweep']['cell_id']}"
+        for p in sweep_store.glob("sessions/*/session.json")
+    }
+    truth = pd.read_csv(tmp_path / "from-export" / "true_scores.csv")
+    assert len(cells) == 2 and set(truth["cell"]) == cells
+    methods = [
+        sorted(method_measures(read_dataset(source))["method"])
+        for source in (sweep_store, exported)
+    ]
+    assert methods[1] == methods[0]
+    assert set(methods[1]) == {f"{c} pool_size={n}" for c in ("hmhe", "iec") for n in (10, 14)}

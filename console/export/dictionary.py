@@ -157,6 +157,12 @@ SHARED: dict[str, tuple[str, str]] = {
         "JSON (null for people); what analyze re-runs the final elites with (in a CSV export: "
         "sessions_config.json)",
     ),
+    "sweep_json": (
+        "",
+        "the sweep cell the session was run in: sweep name, cell_id, the cell's config "
+        "overrides, subject and replicate, JSON (null outside a sweep); what analyze groups "
+        "true scores and methods by (in a CSV export: sessions_config.json)",
+    ),
 }
 
 TABLE_SPECIFIC: dict[tuple[str, str], tuple[str, str]] = {

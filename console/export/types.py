@@ -15,8 +15,9 @@ DuckDB), so it is written for them:
   734846590218407594 would come back as 734846590218407552 (quoting does not stop them) and a
   session could not be reproduced from the export; the dictionary says so;
 - timestamps as ISO 8601 UTC text, 2026-01-31T09:15:02.123000Z;
-- no JSON in a cell: `sessions.config_json` / `versions_json` / `participant_state_json` and
-  `events.detail` go to a JSON sidecar file keyed by session_id / row_id (see `json_sidecars`).
+- no JSON in a cell: `sessions.config_json` / `versions_json` / `participant_state_json` /
+  `sweep_json` and `events.detail` go to a JSON sidecar file keyed by session_id / row_id (see
+  `json_sidecar`).
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ SESSION_TYPES: dict[str, pa.DataType] = {
     "config_json": pa.string(),
     "versions_json": pa.string(),
     "participant_state_json": pa.string(),
+    "sweep_json": pa.string(),
 }
 #: the unit of events.value for each kind of event that has a value
 EVENT_VALUE_UNITS: dict[str, str] = {

@@ -134,6 +134,7 @@ SESSION_COLUMNS: tuple[str, ...] = (
     "config_json",
     "versions_json",
     "participant_state_json",
+    "sweep_json",
 )
 
 
@@ -177,6 +178,7 @@ def _session_row(s: SessionInfo) -> dict[str, Any]:
         "config_json": json.dumps(config, sort_keys=True),
         "versions_json": json.dumps(m.get("versions"), sort_keys=True),
         "participant_state_json": json.dumps(final_participant_state(s.path), sort_keys=True),
+        "sweep_json": json.dumps(m.get("sweep"), sort_keys=True),
     }
 
 

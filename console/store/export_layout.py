@@ -26,7 +26,10 @@ SEED_COLUMNS = frozenset({"seed", "study_seed", "world_seed"})
 SEED_PREFIX = "s"
 #: JSON-valued columns: a sidecar in CSV, keyed by the first column named
 JSON_COLUMNS: dict[str, tuple[str, tuple[str, ...]]] = {
-    "sessions": ("session_id", ("config_json", "versions_json", "participant_state_json")),
+    "sessions": (
+        "session_id",
+        ("config_json", "versions_json", "participant_state_json", "sweep_json"),
+    ),
     "events": ("row_id", ("detail",)),
 }
 #: the sidecar file of each table with JSON columns

@@ -3,12 +3,30 @@ from: every analysis CSV byte for byte."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 from test_export_helpers import write_session, write_study
 
+from console.analysis.method_comparison import method_measures
 from console.cli import main
+from console.store.dataset import read_dataset
+
+
+def analyze_both(store: Path, tmp_path: Path, fmt: str, flags: list[str]) -> Path:
+    """`analyze` on STORE and on its export in FMT (returned): every CSV of the two reports
+    equal, byte for byte."""
+    assert main(["analyze", str(store), "--out", str(tmp_path / "from-store"), *flags]) == 0
+    exported = tmp_path / "export"
+    assert main(["export", str(store), "--out", str(exported), "--format", fmt]) == 0
+    assert main(["analyze", str(exported), "--out", str(tmp_path / "from-export"), *flags]) == 0
+    expected = sorted((tmp_path / "from-store").glob("*.csv"))
+    assert len(expected) > 10
+    for path in expected:
+        got = tmp_path / "from-export" / path.name
+        assert got.read_bytes() == path.read_bytes(), path.name
+    return exported
 
 
 @pytest.fixture(scope="module")
@@ -25,15 +43,7 @@ def test_analyze_an_export_gives_the_stores_numbers(
     store: Path, tmp_path: Path, fmt: str, incomplete: bool
 ) -> None:
     flags = ["--no-figures", *(["--include-incomplete"] if incomplete else [])]
-    assert main(["analyze", str(store), "--out", str(tmp_path / "from-store"), *flags]) == 0
-    exported = tmp_path / "export"
-    assert main(["export", str(store), "--out", str(exported), "--format", fmt]) == 0
-    assert main(["analyze", str(exported), "--out", str(tmp_path / "from-export"), *flags]) == 0
-    expected = sorted((tmp_path / "from-store").glob("*.csv"))
-    assert len(expected) > 10
-    for path in expected:
-        got = tmp_path / "from-export" / path.name
-        assert got.read_bytes() == path.read_bytes(), path.name
+    analyze_both(store, tmp_path, fmt, flags)
     report = (tmp_path / "from-export" / "report.md").read_text()
     assert f"read from a {'parquet' if fmt == 'parquet' else 'csv'} export" in report
 
@@ -53,17 +63,7 @@ def test_a_simulated_studys_export_gives_its_true_scores_too(
     from test_export_helpers import simulated_store
 
     store = simulated_store(tmp_path_factory)
-    assert main(["analyze", str(store), "--out", str(tmp_path / "from-store"), "--no-figures"]) == 0
-    exported = tmp_path / "export"
-    assert main(["export", str(store), "--out", str(exported), "--format", fmt]) == 0
-    assert (
-        main(["analyze", str(exported), "--out", str(tmp_path / "from-export"), "--no-figures"])
-        == 0
-    )
-    expected = sorted((tmp_path / "from-store").glob("*.csv"))
-    for path in expected:
-        got = tmp_path / "from-export" / path.name
-        assert got.read_bytes() == path.read_bytes(), path.name
+    analyze_both(store, tmp_path, fmt, ["--no-figures"])
     truth = pd.read_csv(tmp_path / "from-export" / "true_scores.csv")
     assert truth["final_elite_score"].notna().all()
     tests = pd.read_csv(tmp_path / "from-export" / "true_score_comparison.csv")
@@ -87,31 +87,19 @@ def test_an_export_without_participant_states_says_what_it_could_not_compute(
     assert "the export holds no participant state" in report
 
 
-SWEEP_SPEC = """
-[sweep]
-name = "tiny"
-conditions = ["hmhe", "iec"]
-subjects = ["approacher"]
-replicates = 1
-generations = 1
-trial_seconds = 1
-seed = 3
-
-[grid]
-"evolution.pool_size" = [10, 14]
-"""
-
-
 @pytest.fixture(scope="module")
 def sweep_store(tmp_path_factory) -> Path:
-    """Two cells of a sweep, each with an HMHE and an IEC session of one simulated subject."""
+    """The sweep of test_sweep_runs: two cells, each with an HMHE and an IEC session of one
+    simulated subject."""
+    from test_sweep_runs import N_SESSIONS, SPEC
+
     from console.sweep import LocalEngine, load_spec, run_sweep
 
     root = tmp_path_factory.mktemp("sweep")
-    (root / "tiny.toml").write_text(SWEEP_SPEC)
+    (root / "tiny.toml").write_text(SPEC)
     data = root / "data"
     outcome = run_sweep(load_spec(root / "tiny.toml"), data, LocalEngine(1), show_progress=False)
-    assert outcome.counts.completed == 4 and not outcome.failures
+    assert outcome.counts.completed == N_SESSIONS and not outcome.failures
     return data
 
 
@@ -119,23 +107,9 @@ def sweep_store(tmp_path_factory) -> Path:
 def test_a_sweeps_export_keeps_each_sessions_cell(
     sweep_store: Path, tmp_path: Path, fmt: str
 ) -> None:
-    import json
-
     import pandas as pd
 
-    from console.analysis.method_comparison import method_measures
-    from console.store.dataset import read_dataset
-
-    flags = ["--no-figures"]
-    assert main(["analyze", str(sweep_store), "--out", str(tmp_path / "from-store"), *flags]) == 0
-    exported = tmp_path / "export"
-    assert main(["export", str(sweep_store), "--out", str(exported), "--format", fmt]) == 0
-    assert main(["analyze", str(exported), "--out", str(tmp_path / "from-export"), *flags]) == 0
-    expected = sorted((tmp_path / "from-store").glob("*.csv"))
-    assert len(expected) > 10
-    for path in expected:
-        got = tmp_path / "from-export" / path.name
-        assert got.read_bytes() == path.read_bytes(), path.name
+    exported = analyze_both(sweep_store, tmp_path, fmt, ["--no-figures"])
     cells = {
         f"tiny/{json.loads(p.read_text())['sweep']['cell_id']}"
         for p in sweep_store.glob("sessions/*/session.json")
@@ -147,4 +121,6 @@ def test_a_sweeps_export_keeps_each_sessions_cell(
         for source in (sweep_store, exported)
     ]
     assert methods[1] == methods[0]
-    assert set(methods[1]) == {f"{c} pool_size={n}" for c in ("hmhe", "iec") for n in (10, 14)}
+    assert set(methods[1]) == {
+        f"{c} pool_size={n} questionnaire.every=1" for c in ("hmhe", "iec") for n in (14, 21)
+    }

@@ -29,11 +29,11 @@ import drawille
 import numpy as np
 from render_pty import FOOTER_ROWS, HUD_COLS, print_machine
 
-from console.render.scene import (
+from console.render.scene import ArenaRenderer
+from console.render.scene_model import (
     BODY_LENGTH_M,
     BODY_WIDTH_M,
     ArenaGeometry,
-    ArenaRenderer,
     SceneEffects,
     SceneStyle,
     Viewport,

@@ -11,13 +11,8 @@ from test_tui_raster import body, snapshot
 from console.render.braille import BrailleCanvas, line_glyphs
 from console.render.cues import CUES, arena_ascii, arena_ascii_table
 from console.render.hud_text import axis_text, legend
-from console.render.scene import (
-    ArenaGeometry,
-    ArenaRenderer,
-    Layer,
-    SceneEffects,
-    draw_scene,
-)
+from console.render.scene import ArenaRenderer, draw_scene
+from console.render.scene_model import ArenaGeometry, Layer, SceneEffects
 from console.render.terminal_caps import TerminalCaps
 from sim.types import Events
 

@@ -8,7 +8,8 @@ import drawille
 import numpy as np
 
 from console.render.braille import BrailleCanvas
-from console.render.scene import ArenaGeometry, Layer, SceneEffects, draw_scene, render_scene
+from console.render.scene import draw_scene, render_scene
+from console.render.scene_model import ArenaGeometry, Layer, SceneEffects
 from sim.types import Events, RobotState, Sensors, Snapshot
 
 

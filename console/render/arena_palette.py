@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from rich.style import Style
 
-from console.render.scene import Layer
+from console.render.scene_model import Layer
 from console.render.terminal_caps import TerminalCaps
 
 # Colours chosen to stay apart on 8-colour terminals and for the commonest colour blindness

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from console.render.braille import PackedFrame, ascii_frame, line_glyphs
-from console.render.scene import Layer
+from console.render.scene_model import Layer
 
 
 @dataclass(frozen=True, slots=True)

@@ -12,6 +12,7 @@ A snapshot is one instant, but ripples, the beam and the flash last a little whi
 participant can see them at 25 fps: `SceneEffects` remembers when each event was last seen, in
 simulated time, so the drawing is a pure function of (snapshots seen, size) and tests are exact.
 
+Its layers, geometry, viewport, effects and style are those of `console.render.scene_model`.
 No Textual here. `ArenaRenderer` draws frame after frame for one size (what the arena widget
 keeps); `render_scene` is one frame. `draw_scene` puts the same dots on a general `BrailleCanvas`:
 the reference the renderer is tested against. Both return a `PackedFrame` (bits and a colour per
@@ -22,141 +23,22 @@ from __future__ import annotations
 
 import functools
 import math
-from collections import deque
-from dataclasses import dataclass, field
-from enum import IntEnum
 
 import numpy as np
 
 from console.render.braille import BrailleCanvas, DotRaster, PackedFrame, line_glyphs
+from console.render.scene_model import (
+    BODY_LENGTH_M,
+    BODY_WIDTH_M,
+    ArenaGeometry,
+    Layer,
+    SceneEffects,
+    SceneStyle,
+    Viewport,
+)
 from sim.types import Snapshot
 
-# WAMOEBA-3 footprint (paper §3.2): 656 mm long (x, forward), 825 mm wide (y).
-BODY_LENGTH_M = 0.656
-BODY_WIDTH_M = 0.825
-
-
-class Layer(IntEnum):
-    """Drawing layers in priority order (0 is empty)."""
-
-    WALL = 1
-    RIPPLE = 2
-    GAZE_NECK = 3
-    GAZE_EYE = 4
-    BEAM = 5
-    HUMAN = 6
-    ROBOT = 7
-    FLASH = 8
-
-
-@dataclass(frozen=True, slots=True)
-class ArenaGeometry:
-    """The walled floor in world metres (x right, y up when seen from above)."""
-
-    x_min: float = -4.0
-    x_max: float = 4.0
-    y_min: float = -4.0
-    y_max: float = 4.0
-
-    @classmethod
-    def centred(cls, width: float, height: float) -> ArenaGeometry:
-        return cls(-width / 2, width / 2, -height / 2, height / 2)
-
-    @property
-    def width(self) -> float:
-        return self.x_max - self.x_min
-
-    @property
-    def height(self) -> float:
-        return self.y_max - self.y_min
-
-
-@dataclass(frozen=True, slots=True)
-class Viewport:
-    """World metres to dot coordinates: the arena fitted into the canvas with square dots
-    (a braille dot is about as wide as it is tall in a usual terminal font), centred."""
-
-    scale: float  # dots per metre
-    x_offset: float
-    y_offset: float
-    geometry: ArenaGeometry
-
-    @classmethod
-    def fit(cls, geometry: ArenaGeometry, dot_width: int, dot_height: int) -> Viewport:
-        scale = min((dot_width - 1) / geometry.width, (dot_height - 1) / geometry.height)
-        x_offset = (dot_width - 1 - geometry.width * scale) / 2
-        y_offset = (dot_height - 1 - geometry.height * scale) / 2
-        return cls(scale, x_offset, y_offset, geometry)
-
-    def point(self, x: float, y: float) -> tuple[float, float]:
-        """One world point in dots (plain floats, for drawing single primitives)."""
-        g = self.geometry
-        return (
-            self.x_offset + (x - g.x_min) * self.scale,
-            self.y_offset + (g.y_max - y) * self.scale,
-        )
-
-    def to_dots(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        g = self.geometry
-        dx = self.x_offset + (np.asarray(x) - g.x_min) * self.scale
-        dy = self.y_offset + (g.y_max - np.asarray(y)) * self.scale
-        return dx, dy
-
-
-@dataclass(slots=True)
-class SceneEffects:
-    """When transient events were last seen, in simulated seconds, so they linger on screen.
-
-    Call `observe` with every snapshot the world produces (not only the ones that get drawn), so
-    a sound or contact between two frames is never missed.
-    """
-
-    ripple_s: float = 1.2  # how long a sound ripple travels
-    beam_s: float = 0.3  # how long a charge shot stays visible
-    flash_s: float = 0.4  # how long a contact flash lasts
-    sounds: deque[float] = field(default_factory=lambda: deque(maxlen=4))
-    last_charge: float = float("-inf")
-    last_charged: float = float("-inf")  # the last shot that actually reached the robot
-    last_contact: float = float("-inf")
-
-    def observe(self, snapshot: Snapshot) -> None:
-        ev = snapshot.events
-        if ev.sound and (not self.sounds or snapshot.t - self.sounds[-1] > 0.15):
-            self.sounds.append(snapshot.t)
-        if ev.charge:
-            self.last_charge = snapshot.t
-            if ev.charged > 0:
-                self.last_charged = snapshot.t
-        if ev.contact:
-            self.last_contact = snapshot.t
-
-    def reset(self) -> None:
-        self.sounds.clear()
-        self.last_charge = self.last_charged = self.last_contact = float("-inf")
-
-    def ripple_ages(self, t: float) -> np.ndarray:
-        ages = t - np.fromiter(self.sounds, dtype=np.float64, count=len(self.sounds))
-        return ages[(ages >= 0) & (ages <= self.ripple_s)]
-
-    def beam_on(self, t: float) -> bool:
-        return 0 <= t - self.last_charge <= self.beam_s
-
-    def flash_on(self, t: float) -> bool:
-        return 0 <= t - self.last_contact <= self.flash_s
-
-
-@dataclass(frozen=True, slots=True)
-class SceneStyle:
-    """Sizes of the drawn cues, in metres."""
-
-    gaze_length_m: float = 2.0
-    eye_offset_m: float = 0.15  # each eye sits this far to the side of the head centre
-    nose_length_m: float = 0.35  # how far the heading mark sticks out of the front
-    charge_range_m: float = 1.5  # beam length when it reaches nothing
-    ripple_speed_mps: float = 2.5
-    ripple_start_m: float = 0.5
-
-
+_DEFAULT_STYLE = SceneStyle()  # frozen: one shared default
 _OFF = -1.0e6  # where a cue that is not showing is drawn: off every canvas, so dropped
 _CUE_STEPS = (3.0, 2.0, 2.0, 1.0)  # neck gaze dotted every 3rd dot, eye gazes every 2nd, beam solid
 _CUE_LAYERS = (Layer.GAZE_NECK, Layer.GAZE_EYE, Layer.GAZE_EYE, Layer.BEAM)
@@ -395,7 +277,7 @@ def draw_scene(
     snapshot: Snapshot,
     geometry: ArenaGeometry,
     effects: SceneEffects | None = None,
-    style: SceneStyle = SceneStyle(),
+    style: SceneStyle = _DEFAULT_STYLE,
 ) -> Viewport:
     """Draw one frame of the arena onto a general `BrailleCanvas` (cleared first); returns the
     viewport used. The same stencil as `ArenaRenderer`, through the canvas's primitives: the
@@ -446,7 +328,7 @@ class ArenaRenderer:
     whatever is on screen."""
 
     def __init__(
-        self, cols: int, rows: int, geometry: ArenaGeometry, style: SceneStyle = SceneStyle()
+        self, cols: int, rows: int, geometry: ArenaGeometry, style: SceneStyle = _DEFAULT_STYLE
     ) -> None:
         self.cols, self.rows, self.geometry, self.style = cols, rows, geometry, style
         walls = BrailleCanvas(cols, rows)
@@ -492,7 +374,7 @@ def render_scene(
     cols: int,
     rows: int,
     effects: SceneEffects | None = None,
-    style: SceneStyle = SceneStyle(),
+    style: SceneStyle = _DEFAULT_STYLE,
 ) -> PackedFrame:
     """One packed frame of `cols x rows` cells (a fresh renderer; the widget keeps its own)."""
     return ArenaRenderer(cols, rows, geometry, style).render(snapshot, effects)

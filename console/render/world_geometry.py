@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from console.render.scene import ArenaGeometry, SceneStyle
+from console.render.scene_model import ArenaGeometry, SceneStyle
 
 
 def world_geometry(world_config: Any) -> tuple[ArenaGeometry, SceneStyle]:

@@ -21,7 +21,8 @@ from textual.widget import Widget
 from console.render.arena_palette import MONO_PALETTE, PALETTE, run_colours
 from console.render.braille import PackedFrame
 from console.render.cues import arena_ascii
-from console.render.scene import ArenaGeometry, ArenaRenderer, SceneEffects, SceneStyle
+from console.render.scene import ArenaRenderer
+from console.render.scene_model import ArenaGeometry, SceneEffects, SceneStyle
 from console.render.terminal_caps import TerminalCaps
 from sim.types import Snapshot
 

@@ -26,7 +26,7 @@ from textual.widget import Widget
 
 from console.display import DisplayConfig
 from console.render.camera_cells import GLYPHS, NO_COLOUR, CellFrame, CellPacker
-from console.render.scene import SceneEffects, SceneStyle
+from console.render.scene_model import SceneEffects, SceneStyle
 from console.render.terminal_caps import TerminalCaps
 from sim.types import Snapshot
 

@@ -34,7 +34,8 @@ Decisions where the paper is silent:
   physics steps; `contact_impulse` their normal impulse over the tick, which (unlike a
   one-step peak during an impact) does not change with the physics rate.
 - Velocity commands are in the robot's own frame and are re-expressed in the world frame once
-  per tick at the tick's expected mid-point heading, so moving while turning follows an arc.
+  per tick at the tick's expected mid-point heading, so moving while turning follows an arc
+  (`sim.motors`, which sends both robots' motor commands).
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ from sim.config import WorldConfig
 from sim.contacts import NO_CONTACT, tick_contacts
 from sim.fast_records import new_events, new_sensors, new_snapshot, robot_state
 from sim.motor_agent import AGENTS, MotorAgentNetwork
+from sim.motors import Motors
 from sim.robot import (
     ALL_JOINTS,
     BASE_JOINTS,
@@ -109,14 +111,7 @@ class World(OwnedClient):
         # What a tick reads from the config, computed once (the config is frozen).
         self._dt, self._physics_dt, self._substeps = cfg.control_dt, cfg.physics_dt, cfg.substeps
         self._sample_steps = cfg.contact_sampling == "step"
-        self._drive_forces = [cfg.drive_force, cfg.drive_force, cfg.drive_torque]
-        # The program robot's motors in `ALL_JOINTS` order (base, then head): force limits, and
-        # the gains of its one POSITION_CONTROL call: velocity motors on the base (position
-        # gain 0, velocity gain 1, as VELOCITY_CONTROL), pybullet's default PD on the head.
-        self._robot_forces = [*self._drive_forces, cfg.neck_torque, cfg.eye_torque, cfg.eye_torque]
-        self._robot_kp = [0.0, 0.0, 0.0, 0.1, 0.1, 0.1]
-        self._robot_kd = [1.0] * 6
-        self._base_kd = [1.0] * 3
+        self._motors = Motors(cfg)
         self._charge_cone = math.radians(cfg.charge_cone_deg)
         self._charge_per_tick = cfg.charge_rate * cfg.control_dt
         self._sonar_noise = cfg.sonar_noise > 0
@@ -194,7 +189,14 @@ class World(OwnedClient):
             theta = network.theta.tolist()
         self._applied = theta
         eye_l, eye_r, neck, vx, vy, w = theta  # AGENTS order
-        self._command_motors(c, cmd, [0.0, 0.0, 0.0, neck, eye_l, eye_r], vx, vy, w)
+        self._motors.command(
+            c,
+            (self.human_id, self.robot_id),
+            (self._human.yaw, self._robot.yaw),
+            cmd,
+            [0.0, 0.0, 0.0, neck, eye_l, eye_r],
+            (vx, vy, w),
+        )
         pair, final, sample_dt = self._advance_physics(c)
         bump, peak, impulse, contact = NO_CONTACT
         if pair or final:
@@ -219,42 +221,6 @@ class World(OwnedClient):
         else:  # nothing happened: every field at its default (Events is frozen, so shared)
             events = _QUIET
         return self._snapshot(cmd, sensors, events)
-
-    def _command_motors(
-        self, c: int, cmd: HumanCommand, head: list[float], vx: float, vy: float, w: float
-    ) -> None:
-        """One motor command per robot for the tick: the participant's `cmd`, and the program
-        robot's vehicle (vx, vy, w) and head targets (`head`, in `ALL_JOINTS` order)."""
-        # The program robot's base is velocity-controlled
-        # and its head position-controlled in one POSITION_CONTROL call: with position gain 0
-        # Bullet's joint motor is exactly the velocity motor VELOCITY_CONTROL sets (its target
-        # velocity with gain 1), so the physics is the same, one call cheaper. The tick's
-        # pybullet calls pass their arguments by position, in pybullet's order (bodyUniqueId,
-        # jointIndices, controlMode, targetPositions, targetVelocities, forces, positionGains,
-        # velocityGains, physicsClientId): keywords cost about 0.4 us a call to parse.
-        set_motors = p.setJointMotorControlArray
-        set_motors(
-            self.human_id,
-            BASE_JOINTS,
-            p.VELOCITY_CONTROL,
-            _BASE_ZEROS,  # target positions: not read in velocity control
-            self._world_velocity(self._human.yaw, cmd.vx, cmd.vy, cmd.yaw_rate),
-            self._drive_forces,
-            _BASE_ZEROS,  # position gains: not read in velocity control
-            self._base_kd,  # velocity gains: 1, VELOCITY_CONTROL's default
-            c,
-        )
-        set_motors(
-            self.robot_id,
-            ALL_JOINTS,
-            p.POSITION_CONTROL,
-            head,
-            [*self._world_velocity(self._robot.yaw, vx, vy, w), 0.0, 0.0, 0.0],
-            self._robot_forces,
-            self._robot_kp,
-            self._robot_kd,
-            c,
-        )
 
     def _advance_physics(
         self, c: int
@@ -329,15 +295,6 @@ class World(OwnedClient):
         dx, dy = self.rng.uniform(-1.0, 1.0, 2) * cfg.start_jitter
         dyaw = self.rng.uniform(-1.0, 1.0) * math.radians(cfg.start_jitter_yaw_deg)
         return (pose[0] + float(dx), pose[1] + float(dy), pose[2] + float(dyaw))
-
-    def _world_velocity(self, yaw: float, vx: float, vy: float, w: float) -> list[float]:
-        """The planar chain's joint velocities for a command in the robot's own frame, held for
-        one tick. The frame is taken at the tick's expected mid-point heading (start heading
-        `yaw` plus half the commanded turn), so moving while turning follows the arc to second
-        order without re-commanding the motors at every physics step."""
-        yaw = yaw + 0.5 * w * self._dt
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        return [cy * vx - sy * vy, sy * vx + cy * vy, w]
 
     def _partner_within_reach(self) -> bool:
         """False when the two robots cannot touch within the next tick, judged by their
@@ -429,5 +386,4 @@ class World(OwnedClient):
 
 _IDLE = HumanCommand()
 _QUIET = Events()
-_BASE_ZEROS = [0.0] * len(BASE_JOINTS)
 _SILENT = (0.0, 0.0)  # ears when no sound is made

@@ -31,12 +31,20 @@ Decisions:
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
+from questionnaires.answer_checks import (
+    Key,
+    check_items,
+    checked_scores,
+    refuse_duplicates,
+    where,
+    with_key,
+)
 from questionnaires.instrument import Instrument
 from questionnaires.loader import load
 from questionnaires.rules import check_weights
@@ -51,8 +59,6 @@ ADMINISTRATION = (
 )
 REQUIRED = ("instrument", "instrument_version", "item", "score")
 SCORE_COLUMNS = ("scale", "kind", "score", "n_items", "n_answered")
-
-Key = str | Mapping[str, Sequence[str]]
 
 
 def _catalogue(
@@ -81,106 +87,6 @@ def _resolve(catalogue: dict[tuple[str, str], Instrument], iid: str, version: st
     )
 
 
-def _shown(value: Any) -> str:
-    """repr of a value as the user typed it (np.float64(3.0) shows as 3.0)."""
-    return repr(value.item() if isinstance(value, np.generic) else value)
-
-
-def _where(by: Sequence[str], values: Any) -> str:
-    values = values if isinstance(values, tuple) else (values,)
-    return ", ".join(f"{k}={_shown(v)}" for k, v in zip(by, values, strict=True))
-
-
-def _with_key(instrument: Instrument, group: pd.DataFrame, key: Key) -> Instrument:
-    if isinstance(key, Mapping):
-        return instrument.with_categories(key)
-    if key == "stored":
-        if "category" not in group:
-            raise ValueError("key='stored' needs a category column")
-        per_item = group.groupby("item")["category"].nunique()
-        if (per_item > 1).any():
-            raise ValueError(
-                f"key='stored': item {per_item[per_item > 1].index[0]!r} is stored in several "
-                f"categories under {instrument.id} {instrument.version}"
-            )
-        stored = group.drop_duplicates("item").set_index("item")["category"]
-        if stored.isna().any():
-            raise ValueError(
-                f"key='stored': item {stored[stored.isna()].index[0]!r} has no category"
-            )
-        categories: dict[str, list[str]] = {}
-        for item_id in instrument.item_ids:
-            if item_id in stored.index:
-                categories.setdefault(str(stored[item_id]), []).append(item_id)
-        return instrument.with_categories(categories)
-    if key != "instrument":
-        raise ValueError(f"key must be 'instrument', 'stored' or a mapping, got {key!r}")
-    if "category" in group:
-        expected = group["item"].map({i: instrument.category_of(i) for i in instrument.item_ids})
-        wrong = group[expected != group["category"]]
-        if not wrong.empty:
-            row = wrong.iloc[0]
-            raise ValueError(
-                f"{instrument.id} {instrument.version}: item {row['item']!r} is stored in "
-                f"category {row['category']!r} but the instrument's key puts it in "
-                f"{instrument.category_of(row['item'])!r}; score with key='stored' or load the "
-                "instrument file the data were collected with"
-            )
-    return instrument
-
-
-def _check_items(group: pd.DataFrame, instrument: Instrument) -> None:
-    unknown = group.loc[~group["item"].isin(instrument.item_ids), "item"]
-    if not unknown.empty:
-        raise ValueError(f"{instrument.id} {instrument.version}: unknown item {unknown.iloc[0]!r}")
-    if "item_text" in group:
-        texts = group["item"].map({item.id: item.text for item in instrument.items})
-        wrong = group[group["item_text"].notna() & (group["item_text"] != texts)]
-        if not wrong.empty:
-            row = wrong.iloc[0]
-            wording = instrument.item(row["item"]).text
-            raise ValueError(
-                f"{instrument.id} {instrument.version}: item {row['item']!r} was asked as "
-                f"{row['item_text']!r}, the instrument words it {wording!r}; "
-                "load the instrument file the data were collected with"
-            )
-
-
-def _refuse_duplicates(answers: pd.DataFrame, by: list[str]) -> None:
-    twice = answers[answers.duplicated([*by, "item"], keep=False)]
-    if not twice.empty:
-        row = twice.iloc[0]
-        raise ValueError(
-            f"item {row['item']!r} answered twice in one administration "
-            f"({_where(by, tuple(row[c] for c in by))})"
-        )
-
-
-def _check_rows(group: pd.DataFrame, instrument: Instrument, by: list[str]) -> pd.Series:
-    _refuse_duplicates(group, by)
-    try:
-        score = pd.to_numeric(group["score"], errors="raise").astype(float)
-    except (ValueError, TypeError):
-        bad = group.loc[
-            pd.to_numeric(group["score"], errors="coerce").isna() & group["score"].notna()
-        ]
-        row = bad.iloc[0]
-        raise ValueError(
-            f"item {row['item']!r}: score {_shown(row['score'])} is not a number"
-        ) from None
-    lo = group["item"].map({i.id: i.min for i in instrument.items})
-    hi = group["item"].map({i.id: i.max for i in instrument.items})
-    outside = group[(score < lo) | (score > hi)]
-    if not outside.empty:
-        row = outside.iloc[0]
-        item = instrument.item(row["item"])
-        raise ValueError(
-            f"item {item.id!r}: score {_shown(row['score'])} is outside its scale "
-            f"{item.min}..{item.max} ({_where(by, tuple(row[c] for c in by))})"
-        )
-    return score
-
-
 def _weight_matrix(
     weights: pd.DataFrame | None, index: pd.Index, instrument: Instrument, by: list[str]
 ) -> np.ndarray | None:
@@ -205,7 +111,7 @@ def _weight_matrix(
         try:
             check_weights(dict(zip(names, values.tolist(), strict=True)), tuple(names))
         except ValueError as exc:
-            raise ValueError(f"weights ({_where(by, row)}): {exc}") from None
+            raise ValueError(f"weights ({where(by, row)}): {exc}") from None
     return w
 
 
@@ -213,7 +119,7 @@ def _answer_matrix(
     group: pd.DataFrame, instrument: Instrument, by: list[str]
 ) -> tuple[pd.Index, np.ndarray]:
     """(administrations, (m, n_items) answers in item order, NaN where missing)."""
-    group = group.assign(score=_check_rows(group, instrument, by))
+    group = group.assign(score=checked_scores(group, instrument, by))
     wide = group.pivot(index=by, columns="item", values="score")
     wide = wide.reindex(columns=instrument.item_ids)
     return wide.index, wide.to_numpy(dtype=float)
@@ -292,8 +198,8 @@ def _instrument_groups(
         ["instrument", "instrument_version"], sort=True, dropna=False
     ):
         instrument = _resolve(catalogue, str(iid), str(version))
-        _check_items(group, instrument)
-        yield iid, version, group, _with_key(instrument, group, key)
+        check_items(group, instrument)
+        yield iid, version, group, with_key(instrument, group, key)
 
 
 def category_scores(
@@ -377,7 +283,7 @@ def answers_wide(answers: pd.DataFrame, by: Sequence[str] | None = None) -> pd.D
     """Item answers in wide form: one row per administration, one column per item (e.g. for
     reliability analysis). A duplicate answer is refused as in `category_scores`."""
     cols = _by(answers, by)
-    _refuse_duplicates(answers, cols)
+    refuse_duplicates(answers, cols)
     return _scores_wide(answers, cols, "item")
 
 

@@ -64,6 +64,7 @@ def estimate_fitness(
     the normaliser over the rated genes l), the weight is α_ik = 1 - d_ik / Σ_l d_il, which is
     what is computed here: the decision sits in this function and nowhere else.
     """
+    # Long because its docstring states every method's formula; the code is a short dispatch.
     genes, rated_genes, ratings = _checked(genes, rated_genes, ratings)
     d = cdist(genes, rated_genes)
     if method == "paper" or method == "paper-literal":

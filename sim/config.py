@@ -153,7 +153,10 @@ class WorldConfig:
             raise ValueError("neck_limit_deg and eye_limit_deg must be <= 180")
         if not 0.0 < self.charge_cone_deg <= 180.0:
             raise ValueError(f"charge_cone_deg must be within (0, 180], got {self.charge_cone_deg}")
-        # Start poses: inside the arena and clear of each other, whatever the jitter draws.
+        self._check_start_poses()
+
+    def _check_start_poses(self) -> None:
+        """Start poses: inside the arena and clear of each other, whatever the jitter draws."""
         radius = 0.5 * math.hypot(self.robot_length, self.robot_width)
         slack = math.sqrt(2.0) * self.start_jitter + radius * math.radians(
             self.start_jitter_yaw_deg

@@ -176,6 +176,15 @@ def _sound_response(
     return float(gaze_speed[after].mean() - gaze_speed[~after].mean())
 
 
+def _check_arguments(snapshots: Sequence[Snapshot], gaze_cone: float, sound_window: float) -> None:
+    if len(snapshots) == 0:
+        raise ValueError("behaviour_features needs at least one snapshot")
+    if not gaze_cone > 0:
+        raise ValueError(f"gaze_cone must be a positive angle in radians, got {gaze_cone!r}")
+    if not sound_window > 0:
+        raise ValueError(f"sound_window must be positive seconds, got {sound_window!r}")
+
+
 def behaviour_features(
     snapshots: Sequence[Snapshot],
     *,
@@ -191,12 +200,7 @@ def behaviour_features(
     battery level at or below which the robot counts as stopped. The module docstring gives every
     feature's formula and unit.
     """
-    if len(snapshots) == 0:
-        raise ValueError("behaviour_features needs at least one snapshot")
-    if not gaze_cone > 0:
-        raise ValueError(f"gaze_cone must be a positive angle in radians, got {gaze_cone!r}")
-    if not sound_window > 0:
-        raise ValueError(f"sound_window must be positive seconds, got {sound_window!r}")
+    _check_arguments(snapshots, gaze_cone, sound_window)
     col = _telemetry(snapshots)
     t = col["t"]
     dt = _control_dt(t)

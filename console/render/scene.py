@@ -114,22 +114,7 @@ class SceneStencil:
         self._k = k = int(last.max()) + 1
         self._samples = samples = np.arange(k, dtype=np.float64)
         t = np.minimum(samples, last[:, None]) * (steps / np.maximum(span, 1.0))[:, None]
-        n_cue_dots = n_cues * k
-        # Terms: (1, t) per cue, then (1, u, v) per robot; dots: the cues', then each body's.
-        basis = np.zeros((2 * n_cues + 6, n_cue_dots + (len(human) + len(robot)) * k))
-        for i in range(n_cues):
-            basis[2 * i, i * k : (i + 1) * k] = 1.0
-            basis[2 * i + 1, i * k : (i + 1) * k] = t[i]
-        col, seg = n_cue_dots, n_cues
-        for r, body in enumerate(bodies):
-            # The footprint's dots in the body frame (u forward, v left).
-            n = len(body)
-            start, delta = body[:, 0].T[:, :, None], (body[:, 1] - body[:, 0]).T[:, :, None]
-            u, v = (start + t[seg : seg + n] * delta).reshape(2, -1)
-            rows = slice(2 * n_cues + 3 * r, 2 * n_cues + 3 * r + 3)
-            basis[rows, col : col + n * k] = [np.ones_like(u), u, v]
-            col, seg = col + n * k, seg + n
-        self._basis = basis
+        self._basis = basis = _stencil_basis(bodies, t, n_cues, k)
         self._beam_t = basis[7, 3 * k : 4 * k]  # the beam's samples: re-spaced when it reaches
         self._beam_miss = self._beam_t.copy()
         self._beam_respaced = False
@@ -248,6 +233,30 @@ class SceneStencil:
         np.matmul(terms, ring, out=self._out[:, :n_dots].reshape(2, n_rings, m))
         count: int = n_dots
         return count
+
+
+def _stencil_basis(
+    bodies: tuple[np.ndarray, np.ndarray], t: np.ndarray, n_cues: int, k: int
+) -> np.ndarray:
+    """`SceneStencil`'s static basis, (terms, dots): `t` holds every segment's k sample
+    fractions (the cues', then each body's segments), `bodies` the two footprints' segments."""
+    human, robot = bodies
+    n_cue_dots = n_cues * k
+    # Terms: (1, t) per cue, then (1, u, v) per robot; dots: the cues', then each body's.
+    basis = np.zeros((2 * n_cues + 6, n_cue_dots + (len(human) + len(robot)) * k))
+    for i in range(n_cues):
+        basis[2 * i, i * k : (i + 1) * k] = 1.0
+        basis[2 * i + 1, i * k : (i + 1) * k] = t[i]
+    col, seg = n_cue_dots, n_cues
+    for r, body in enumerate(bodies):
+        # The footprint's dots in the body frame (u forward, v left).
+        n = len(body)
+        start, delta = body[:, 0].T[:, :, None], (body[:, 1] - body[:, 0]).T[:, :, None]
+        u, v = (start + t[seg : seg + n] * delta).reshape(2, -1)
+        rows = slice(2 * n_cues + 3 * r, 2 * n_cues + 3 * r + 3)
+        basis[rows, col : col + n * k] = [np.ones_like(u), u, v]
+        col, seg = col + n * k, seg + n
+    return basis
 
 
 def _dot(v: float) -> int:

@@ -27,6 +27,7 @@ test-fast: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy
 
 # Types: strict on the protocol, store, run loop and screens (pyproject.toml [tool.mypy]).
 typecheck: $(STAMP)

@@ -14,8 +14,15 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from console.commands.paths import path_option
+
+if TYPE_CHECKING:  # the command's imports wait until it runs (console/cli.py loads it lazily)
+    from rich.console import Console
+
+    from console.sweep import DaskEngine, LocalEngine, PreparedSweep, SweepOutcome
 
 
 def _cores() -> int:
@@ -74,85 +81,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from console.errors import ConsoleError
-    from console.sweep import DaskEngine, LocalEngine, load_spec, prepare_sweep, run_sweep
-    from console.sweep.session_store import COMPLETE
+    from console.sweep import load_spec, prepare_sweep, run_sweep
 
     out = Console(soft_wrap=True)
     spec = load_spec(args.spec)
-    if args.workers is not None and args.workers < 1:
-        raise ConsoleError(f"--workers: must be at least 1, got {args.workers}")
-    if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
-        raise ConsoleError(f"--scheduler: expected tcp://HOST:PORT, got {args.scheduler!r}")
-
-    if args.report is not None:
-        from console.analysis.sweep_cells import SUMMARIES
-
-        if args.rank_by not in SUMMARIES:
-            raise ConsoleError(f"--rank-by: {args.rank_by!r} is not one of: {', '.join(SUMMARIES)}")
+    _check(args)
     # A local pool is made before the store is read: its server then loads what the sessions
     # need meanwhile (see console.sweep.local_pool).
-    engine: DaskEngine | LocalEngine | None = None
-    if not args.dry_run:
-        engine = (
-            DaskEngine(args.scheduler)
-            if args.scheduler
-            else LocalEngine(args.workers if args.workers is not None else _cores())
-        )
+    engine = None if args.dry_run else _engine(args)
     prepared = prepare_sweep(spec, args.data)
     n_done = len(prepared.plans) - len(prepared.to_run)
     out.print(
         f"sweep [bold]{spec.name}[/]: {len(prepared.cells)} cells, {len(prepared.plans)} sessions "
         f"({n_done} complete, {len(prepared.to_run)} to run) in {prepared.data_dir}"
     )
-    if args.dry_run:
-        for cell in prepared.cells:
-            states = [
-                prepared.status[p.session_id] for p in prepared.plans if p.cell_id == cell.cell_id
-            ]
-            done = sum(state == COMPLETE for state in states)
-            started = sum(state not in (None, COMPLETE) for state in states)
-            out.print(
-                f"  {cell.cell_id}  {cell.label()}  [{done}/{len(states)} complete"
-                + (f", {started} to resume]" if started else "]"),
-                markup=False,
-            )
+    if engine is None:
+        _print_plan(out, prepared)
         return 0
-
-    # SIGTERM and SIGHUP (a dropped SSH link) stop the sweep as Ctrl-C does: the workers'
-    # sessions are interrupted cleanly and the next run resumes them.
-    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
-    assert engine is not None  # made above unless --dry-run
-    try:
-        if isinstance(engine, DaskEngine):
-            # Reach the scheduler before anything is written to the store.
-            out.print(f"{engine.description}: {engine.workers()} worker threads")
-        outcome = run_sweep(
+    outcome = _run_stoppable(
+        lambda: run_sweep(
             spec,
             args.data,
             engine,
             show_progress=not args.no_progress and sys.stderr.isatty(),
             prepared=prepared,
-        )
-    finally:
-        if isinstance(engine, DaskEngine):
-            engine.close()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-    c = outcome.counts
-    out.print(
-        f"{c.done}/{c.total} sessions complete ({c.completed} run now, {outcome.resumed} of "
-        f"them resumed; {c.skipped} already complete), {c.failed} failed "
-        f"on the {engine.description}"
+        ),
+        engine,
+        out,
     )
-    ran = [r for r in outcome.results if r.outcome in ("completed", "resumed")]
-    if ran:
-        elapsed = time.monotonic() - c.started_at
-        per = sum(r.seconds for r in ran) / len(ran)
-        out.print(
-            f"{len(ran)} sessions in {elapsed / 60:.1f} min ({60 * len(ran) / elapsed:.1f} per "
-            f"minute; {per:.1f} s each on its worker)"
-        )
+    _print_outcome(out, outcome, engine.description)
     if args.report is not None:
         from console.analysis.sweep_report import print_ranking, write_sweep_report
 
@@ -166,3 +123,79 @@ def run(args: argparse.Namespace) -> int:
         out.print(f"details in {log}; run the sweep again to retry")
         return 1
     return 0
+
+
+def _check(args: argparse.Namespace) -> None:
+    """The options' own rules, before anything is read or started."""
+    from console.errors import ConsoleError
+
+    if args.workers is not None and args.workers < 1:
+        raise ConsoleError(f"--workers: must be at least 1, got {args.workers}")
+    if args.scheduler is not None and not args.scheduler.startswith(("tcp://", "tls://")):
+        raise ConsoleError(f"--scheduler: expected tcp://HOST:PORT, got {args.scheduler!r}")
+    if args.report is not None:
+        from console.analysis.sweep_cells import SUMMARIES
+
+        if args.rank_by not in SUMMARIES:
+            raise ConsoleError(f"--rank-by: {args.rank_by!r} is not one of: {', '.join(SUMMARIES)}")
+
+
+def _engine(args: argparse.Namespace) -> DaskEngine | LocalEngine:
+    from console.sweep import DaskEngine, LocalEngine
+
+    if args.scheduler:
+        return DaskEngine(args.scheduler)
+    return LocalEngine(args.workers if args.workers is not None else _cores())
+
+
+def _print_plan(out: Console, prepared: PreparedSweep) -> None:
+    """--dry-run: each cell and how many of its sessions are complete or to resume."""
+    from console.sweep.session_store import COMPLETE
+
+    for cell in prepared.cells:
+        states = [
+            prepared.status[p.session_id] for p in prepared.plans if p.cell_id == cell.cell_id
+        ]
+        done = sum(state == COMPLETE for state in states)
+        started = sum(state not in (None, COMPLETE) for state in states)
+        out.print(
+            f"  {cell.cell_id}  {cell.label()}  [{done}/{len(states)} complete"
+            + (f", {started} to resume]" if started else "]"),
+            markup=False,
+        )
+
+
+def _run_stoppable(
+    sweep: Callable[[], SweepOutcome], engine: DaskEngine | LocalEngine, out: Console
+) -> SweepOutcome:
+    """Run the sweep with SIGTERM and SIGHUP (a dropped SSH link) stopping it as Ctrl-C does:
+    the workers' sessions are interrupted cleanly and the next run resumes them."""
+    from console.sweep import DaskEngine
+
+    previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        if isinstance(engine, DaskEngine):
+            # Reach the scheduler before anything is written to the store.
+            out.print(f"{engine.description}: {engine.workers()} worker threads")
+        return sweep()
+    finally:
+        if isinstance(engine, DaskEngine):
+            engine.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def _print_outcome(out: Console, outcome: SweepOutcome, engine: str) -> None:
+    c = outcome.counts
+    out.print(
+        f"{c.done}/{c.total} sessions complete ({c.completed} run now, {outcome.resumed} of "
+        f"them resumed; {c.skipped} already complete), {c.failed} failed on the {engine}"
+    )
+    ran = [r for r in outcome.results if r.outcome in ("completed", "resumed")]
+    if ran:
+        elapsed = time.monotonic() - c.started_at
+        per = sum(r.seconds for r in ran) / len(ran)
+        out.print(
+            f"{len(ran)} sessions in {elapsed / 60:.1f} min ({60 * len(ran) / elapsed:.1f} per "
+            f"minute; {per:.1f} s each on its worker)"
+        )

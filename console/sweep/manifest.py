@@ -83,7 +83,7 @@ def build_manifest(
     spec: SweepSpec, cells: list[Cell], plans: list[SessionPlan], previous: Manifest | None
 ) -> Manifest:
     """This run's manifest, merged with the previous one (its cells and sessions kept first)."""
-    new_cells = [
+    new_cells: list[dict[str, Any]] = [
         {"cell_id": c.cell_id, "overrides": c.overrides, "label": c.label()} for c in cells
     ]
     new_sessions = [plan_to_dict(p) for p in plans]

@@ -161,13 +161,7 @@ def parse_spec(data: Mapping[str, Any], source: Path | None = None) -> SweepSpec
         if key not in sweep:
             raise ConsoleError(f"{where}[sweep] {key}: missing")
 
-    default_name = source.stem if source is not None else "sweep"
-    name = sweep.get("name", default_name)
-    if not isinstance(name, str) or not SAFE_NAME.fullmatch(name):
-        raise ConsoleError(
-            f"{where}[sweep] name: {name!r} must be 1-40 letters, digits, '-' or '_' "
-            "(it becomes part of every session id)"
-        )
+    name = _name(sweep, source, where)
     conditions = _names(sweep["conditions"], "conditions", where)
     bad = [c for c in conditions if c not in CONDITIONS]
     if bad:
@@ -181,29 +175,13 @@ def parse_spec(data: Mapping[str, Any], source: Path | None = None) -> SweepSpec
     generations = None
     if "generations" in sweep:
         generations = _int(sweep["generations"], "generations", where, 1)
-    trial_seconds = None
-    if "trial_seconds" in sweep:
-        value = sweep["trial_seconds"]
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-            raise ConsoleError(
-                f"{where}[sweep] trial_seconds: expected a positive number, got {value!r}"
-            )
-        trial_seconds = float(value)
+    trial_seconds = _trial_seconds(sweep, where)
     seeding = sweep.get("seeding", "common")
     if seeding not in SEEDINGS:
         raise ConsoleError(
             f"{where}[sweep] seeding: {seeding!r} is not one of: {', '.join(SEEDINGS)}"
         )
-    base = None
-    if "base" in sweep:
-        if not isinstance(sweep["base"], str) or not sweep["base"]:
-            raise ConsoleError(f"{where}[sweep] base: expected a path to a config TOML file")
-        base = Path(sweep["base"]).expanduser()
-        if not base.is_absolute() and source is not None:
-            base = source.parent / base
-        base = base.resolve()
-        if not base.is_file():
-            raise ConsoleError(f"{where}[sweep] base: config file {str(base)!r} not found")
+    base = _base(sweep, source, where)
     grid = _grid(data.get("grid", {}), where)
     return SweepSpec(
         name=name,
@@ -218,6 +196,43 @@ def parse_spec(data: Mapping[str, Any], source: Path | None = None) -> SweepSpec
         seeding=seeding,
         source=source,
     )
+
+
+def _name(sweep: Mapping[str, Any], source: Path | None, where: str) -> str:
+    default_name = source.stem if source is not None else "sweep"
+    name = sweep.get("name", default_name)
+    if not isinstance(name, str) or not SAFE_NAME.fullmatch(name):
+        raise ConsoleError(
+            f"{where}[sweep] name: {name!r} must be 1-40 letters, digits, '-' or '_' "
+            "(it becomes part of every session id)"
+        )
+    return name
+
+
+def _trial_seconds(sweep: Mapping[str, Any], where: str) -> float | None:
+    if "trial_seconds" not in sweep:
+        return None
+    value = sweep["trial_seconds"]
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise ConsoleError(
+            f"{where}[sweep] trial_seconds: expected a positive number, got {value!r}"
+        )
+    return float(value)
+
+
+def _base(sweep: Mapping[str, Any], source: Path | None, where: str) -> Path | None:
+    """The base config file, relative to the spec's own folder."""
+    if "base" not in sweep:
+        return None
+    if not isinstance(sweep["base"], str) or not sweep["base"]:
+        raise ConsoleError(f"{where}[sweep] base: expected a path to a config TOML file")
+    base = Path(sweep["base"]).expanduser()
+    if not base.is_absolute() and source is not None:
+        base = source.parent / base
+    base = base.resolve()
+    if not base.is_file():
+        raise ConsoleError(f"{where}[sweep] base: config file {str(base)!r} not found")
+    return base
 
 
 def load_spec(path: str | Path) -> SweepSpec:

@@ -4,6 +4,7 @@ the tuned config loads in run, simulate and sweep."""
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -221,3 +222,31 @@ def test_compare_to_pairs_each_method_with_the_baseline_over_participants() -> N
     assert c["n_pairs"] == 3 and c["wins"] == 2
     assert c["mean_diff"] == pytest.approx((0.2 + 0.1 - 0.05) / 3)
     assert method_summary(measures).set_index("method").loc["iec", "n"] == 3
+
+
+def test_the_elite_rerun_builds_the_participant_the_session_played(
+    tmp_path: Path, monkeypatch
+) -> None:
+    """The re-run's participant has the seed `run_session` gave it (participant_seed of the
+    study seed and the participant id), not the raw study seed."""
+    import sim.participants
+    from console.analysis.ground_truth import rerun_elite_scores
+    from console.seeds import participant_seed
+    from console.store.dataset_rows import SessionInfo
+
+    config = ExperimentConfig().with_overrides({"protocol.trial_seconds": 1.0})
+    result = run_session(tmp_path, "P07", "iec", "keeper", config=config.to_dict(), seed=11)
+    meta = json.loads((result.path / "session.json").read_text())
+    seeds: list[int] = []
+    real = sim.participants.load_participant
+
+    def spy(spec: str, seed: int):
+        seeds.append(seed)
+        return real(spec, seed)
+
+    monkeypatch.setattr(sim.participants, "load_participant", spy)
+    info = SessionInfo("P07_iec", "P07", "iec", "complete", result.path, meta)
+    score = rerun_elite_scores(info, np.zeros((1, 28)), trials_per_elite=2, seconds=1.0)
+    assert np.isfinite(score)
+    assert seeds == [participant_seed(11, "P07")] * 2
+    assert participant_seed(11, "P07") != 11

@@ -103,7 +103,7 @@ def rerun_elite_scores(
     """Mean participant score of `genes` (k, 28) re-run headless (see the module doc), the
     participant restored to STATE (its state at the session's end)."""
     from console.config import ExperimentConfig
-    from console.seeds import derive_seed
+    from console.seeds import derive_seed, participant_seed
     from sim import World
     from sim.features import behaviour_features
     from sim.participants import load_participant
@@ -112,11 +112,15 @@ def rerun_elite_scores(
     config = ExperimentConfig.from_dict(meta["config"])
     length = seconds or min(float(config.protocol.trial_seconds), MAX_ELITE_SECONDS)
     scores: list[float] = []
+    # The person the session played: built from the seed the session gave them
+    # (console.run.headless), not the study seed; a participant whose state holds no seed of its
+    # own would otherwise be someone else.
+    person_seed = participant_seed(int(meta.get("study_seed") or 0), session.participant_id)
     with World(config.world, seed=int(meta["seed"])) as world:
         steps = max(1, int(round(length / world.control_dt)))
         for rank, genome in enumerate(genes):
             for k in range(trials_per_elite):
-                participant = load_participant(meta["subject"], int(meta.get("study_seed") or 0))
+                participant = load_participant(meta["subject"], person_seed)
                 if state is not None:
                     participant.load_state_dict(state)
                 participant.begin_trial(10**6 + rank, k)  # a trial of no session generation

@@ -18,7 +18,12 @@ def fmt_value(value: object) -> str:
     return str(value)
 
 
-def markdown_table(frame: pd.DataFrame, columns: list[str] | None = None) -> str:
+def markdown_table(
+    frame: pd.DataFrame, columns: list[str] | None = None, *, empty: str | None = None
+) -> str:
+    """`frame` as a Markdown table; `empty`, when given, is said instead of an empty table."""
+    if empty is not None and frame.empty:
+        return empty
     columns = columns or list(frame.columns)
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for _, row in frame[columns].iterrows():
@@ -184,9 +189,8 @@ def _behaviour_section(analysis: Analysis) -> list[str]:
                     "mean_rating_approaching",
                     "mean_rating_evading",
                 ],
-            )
-            if not analysis.behaviour.empty
-            else "Not computed (no trials with behaviour features).",
+                empty="Not computed (no trials with behaviour features).",
+            ),
         ],
     )
 
@@ -202,9 +206,9 @@ def _estimation_section(analysis: Analysis) -> list[str]:
             "generation's ratings. The later rating also carries the participant's drift.",
             "Data: `estimation_accuracy.csv`, `estimation_pairs.csv`.",
             "",
-            markdown_table(analysis.estimation)
-            if not analysis.estimation.empty
-            else "Not computed (no estimated gene was rated later).",
+            markdown_table(
+                analysis.estimation, empty="Not computed (no estimated gene was rated later)."
+            ),
         ],
     )
 
@@ -222,15 +226,15 @@ def _diagnostics_section(analysis: Analysis) -> list[str]:
             "elites that were never rated and of the roulette mass held by unrated genes.",
             "Data: `estimator_diagnostics.csv`, `estimator_diagnostics_summary.csv`.",
             "",
-            markdown_table(wide) if not wide.empty else "Not computed (no individuals table).",
+            markdown_table(wide, empty="Not computed (no individuals table)."),
             "",
             "Spearman's rho of the estimate as run with the gene's later rating and, where the",
             "simulated participant has one, its true score in that later trial.",
             "Data: `estimator_correlations.csv`.",
             "",
-            markdown_table(analysis.correlations)
-            if not analysis.correlations.empty
-            else "Not computed (no estimated gene was rated later).",
+            markdown_table(
+                analysis.correlations, empty="Not computed (no estimated gene was rated later)."
+            ),
         ],
     )
 
@@ -270,9 +274,8 @@ def _truth_section(analysis: Analysis) -> list[str]:
                     "t_p",
                     "cohens_dz",
                 ],
-            )
-            if not comparison.empty
-            else "No condition pairs.",
+                empty="No condition pairs.",
+            ),
         ],
     )
 

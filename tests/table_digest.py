@@ -1,8 +1,11 @@
 """A store's tables as digests, one per column: what "bit-identical tables" compares.
 
 Wall-clock timestamps (Arrow timestamp columns) are left out, since they name when a run happened,
-not what it recorded. Every other column is hashed on its Arrow buffers' values, so a changed
-bit, type, null or row order changes the digest.
+not what it recorded. Every other column is hashed on its values, so a changed value, type, null
+or row order changes the digest. Floats are hashed at 12 significant digits: numpy picks its
+tanh/exp kernels by the CPU's vector instructions (and its version), so the last bits of a
+simulated participant's rating differ between machines that run the same code; a change of the
+code that alters a record changes far more than the 13th digit.
 """
 
 from __future__ import annotations
@@ -19,6 +22,8 @@ def column_digest(column: pa.ChunkedArray) -> str:
     """SHA-256 of a column's type and values (nulls included), independent of its chunking."""
     h = hashlib.sha256(str(column.type).encode())
     for value in column.combine_chunks().to_pylist():
+        if isinstance(value, float):
+            value = float(f"{value:.12g}")
         h.update(repr(value).encode())
         h.update(b"\x00")
     return h.hexdigest()[:16]

@@ -66,6 +66,10 @@ class DrivingStyle(PlainParams):
         """Mean seconds between sound presses (inf when the participant never presses)."""
         return 1.0 / self.sound_rate if self.sound_rate > 0 else math.inf
 
+    def policy(self) -> DrivingPolicy:
+        """A fresh policy driving in this style (a style with more fields may drive otherwise)."""
+        return DrivingPolicy(self)
+
 
 class DrivingPolicy:
     """The driving policy's per-trial state: circling direction and button timers."""
@@ -120,6 +124,9 @@ class DrivingPolicy:
         inside = s.arena_half - s.wall_margin
         vx_w = radial * ux - orbit * uy + _wall_push(me.x, inside)
         vy_w = radial * uy + orbit * ux + _wall_push(me.y, inside)
+        extra = self.extra_velocity(t, rng)
+        if extra is not None:
+            vx_w, vy_w = vx_w + extra[0], vy_w + extra[1]
         speed = math.hypot(vx_w, vy_w)
         if speed > s.max_speed:
             vx_w, vy_w = vx_w * s.max_speed / speed, vy_w * s.max_speed / speed
@@ -137,26 +144,33 @@ class DrivingPolicy:
             charge=charge,
         )
 
-    def state_dict(self) -> dict[str, Any]:
-        # inf is not JSON: None stands for "never".
-        def enc(x: float) -> float | None:
-            return x if math.isfinite(x) else None
+    def extra_velocity(self, t: float, rng: np.random.Generator) -> tuple[float, float] | None:
+        """A world-frame velocity added before the speed limit, or None (this policy: never)."""
+        return None
 
+    def state_dict(self) -> dict[str, Any]:
         return {
             "orbit_dir": self.orbit_dir,
-            "next_switch_t": enc(self.next_switch_t),
-            "next_sound_t": enc(self.next_sound_t),
-            "sound_until_t": enc(self.sound_until_t),
+            "next_switch_t": encode_time(self.next_switch_t),
+            "next_sound_t": encode_time(self.next_sound_t),
+            "sound_until_t": encode_time(self.sound_until_t),
         }
 
     def load_state_dict(self, d: Mapping[str, Any]) -> None:
-        def dec(x: float | None, never: float) -> float:
-            return never if x is None else float(x)
-
         self.orbit_dir = float(d["orbit_dir"])
-        self.next_switch_t = dec(d["next_switch_t"], math.inf)
-        self.next_sound_t = dec(d["next_sound_t"], math.inf)
-        self.sound_until_t = dec(d["sound_until_t"], -math.inf)
+        self.next_switch_t = decode_time(d["next_switch_t"], math.inf)
+        self.next_sound_t = decode_time(d["next_sound_t"], math.inf)
+        self.sound_until_t = decode_time(d["sound_until_t"], -math.inf)
+
+
+def encode_time(x: float) -> float | None:
+    """A policy timer for JSON, which has no inf: None stands for "never"."""
+    return x if math.isfinite(x) else None
+
+
+def decode_time(x: float | None, never: float) -> float:
+    """The timer `encode_time` stored, with `never` (+inf or -inf) for None."""
+    return never if x is None else float(x)
 
 
 def _wall_push(position: float, inside: float) -> float:

@@ -22,6 +22,12 @@ unchanged): `LATER` (a second `RatingModel`) and `SWITCH_AFTER` (trials rated): 
 on the participant rates, and scores, with `LATER` — a change of criteria part-way through the
 session, the paper's discussion's explanation of HMHE's advantage; and `NOISE_FATIGUE`: the
 rating noise grows to noise * (1 + NOISE_FATIGUE * fatigue) as the session tires them.
+
+Three hooks let a subclass go further without copying the machinery: the taste is
+`RATING.taste(cue, offset)` (a `RatingModel` subclass may shape it, e.g. `peaked`), the driving
+policy is `DRIVING.policy()` (a `DrivingStyle` subclass may drive otherwise, e.g. `bursts`), and
+`report(cue)` turns what is felt (`felt(cue, shift)`) into the rating given (e.g. `unseen`'s
+anchored ratings). A saved state is reloaded with the class's own model types.
 """
 
 from __future__ import annotations
@@ -33,7 +39,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from sim.participants.base import QuestionnaireItem, SimulatedParticipant
-from sim.participants.driving import DrivingPolicy, DrivingStyle
+from sim.participants.driving import DrivingStyle
 from sim.participants.fatigue import CONSTRUCTS, FatigueModel, construct_levels, scale_answers
 from sim.participants.randomness import (
     check_seed,
@@ -94,7 +100,7 @@ class ModelledParticipant(SimulatedParticipant):
         self.satisfaction = 0.5
         self.generation = -1
         self.trial = -1
-        self.policy = DrivingPolicy(self.driving_style)
+        self.policy = self.driving_style.policy()
         self._drive_rng = self._drive_stream(-1, -1)  # until the first begin_trial
         self.policy.reset(self._drive_rng)
         self.patience_s = self.trial_seconds
@@ -131,17 +137,25 @@ class ModelledParticipant(SimulatedParticipant):
         return self.rating_model
 
     def score(self, features: Mapping[str, float]) -> float:
-        m = self.criteria
-        return logistic(float(m.base_weights @ cue_vector(features)) + m.bias)
+        return logistic(self.criteria.taste(cue_vector(features)))
 
     def rate(self, features: Mapping[str, float]) -> float:
         cue = cue_vector(features)
-        m = self.criteria
-        utility = m.utility(cue, self.taste_offset, self.memory)
-        noise = m.noise * (1.0 + self.NOISE_FATIGUE * self.fatigue)
-        rating = logistic(utility + noise * float(self._rng["rate"].normal()))
+        rating = self.report(cue)
         self._remember(cue, rating, float(features.get("duration_s", 0.0)))
         return rating
+
+    def report(self, cue: np.ndarray) -> float:
+        """The rating given for a trial with these cues (this class: what is felt, as felt)."""
+        return self.felt(cue)
+
+    def felt(self, cue: np.ndarray, shift: float = 0.0) -> float:
+        """The liking felt now, in [0, 1]: the utility of the criteria in force (drift, boredom)
+        plus `shift` (logit units), read with noise; one draw from the rating stream."""
+        m = self.criteria
+        utility = m.utility(cue, self.taste_offset, self.memory) + shift
+        noise = m.noise * (1.0 + self.NOISE_FATIGUE * self.fatigue)
+        return logistic(utility + noise * float(self._rng["rate"].normal()))
 
     def _remember(self, cue: np.ndarray, rating: float, duration_s: float) -> None:
         """Close the rated trial: monotony, satisfaction, boredom memory, time on task."""
@@ -211,13 +225,14 @@ class ModelledParticipant(SimulatedParticipant):
 
     def _load(self, state: Mapping[str, Any]) -> None:
         self.seed = check_seed(state["seed"])
-        self.rating_model = RatingModel.from_dict(state["rating_model"])
-        self.driving_style = DrivingStyle.from_dict(state["driving_style"])
+        # Rebuilt as the class's own model types, which a subclass may have extended.
+        self.rating_model = type(self.RATING).from_dict(state["rating_model"])
+        self.driving_style = type(self.DRIVING).from_dict(state["driving_style"])
         self.fatigue_model = FatigueModel.from_dict(state["fatigue_model"])
         self.trial_seconds = float(state["trial_seconds"])
         self._rng = {name: restore_generator(state["rng"][name]) for name in _STREAMS}
         self._drive_rng = restore_generator(state["drive_rng"])
-        self.policy = DrivingPolicy(self.driving_style)
+        self.policy = self.driving_style.policy()
         self.policy.load_state_dict(state["policy"])
         self.construct_offsets = {k: float(v) for k, v in state["construct_offsets"].items()}
         self.taste_offset = np.array(state["taste_offset"], dtype=float).reshape(len(CUE_NAMES))

@@ -133,10 +133,15 @@ class RatingModel(PlainParams):
             1.0 - np.exp(-familiarity(cue, memory, self.memory_decay, self.boredom_width) / 2.0)
         )
 
+    def taste(self, cue: np.ndarray, offset: np.ndarray | None = None) -> float:
+        """The liking in logit units, before boredom and noise: bias + (w0 + offset) . cue, with
+        no drift offset when `offset` is None (the ground truth). Subclasses may shape it."""
+        weights = self.base_weights if offset is None else self.base_weights + offset
+        return float(weights @ cue) + self.bias
+
     def utility(self, cue: np.ndarray, offset: np.ndarray, memory: np.ndarray) -> float:
         """The logit before noise: taste (with drift offset) minus the boredom penalty."""
-        taste = float((self.base_weights + offset) @ cue) + self.bias
-        return taste - self.boredom * self.familiarity_level(cue, memory)
+        return self.taste(cue, offset) - self.boredom * self.familiarity_level(cue, memory)
 
 
 def logistic(x: float) -> float:

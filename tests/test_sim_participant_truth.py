@@ -98,7 +98,7 @@ def test_rating_noise_grows_with_fatigue_when_asked_to() -> None:
 
 
 def test_unknown_names_list_the_new_participants() -> None:
-    with pytest.raises(ValueError, match="fickle, keeper, socialite, turncoat"):
+    with pytest.raises(ValueError, match="fickle, keeper, midrange, socialite, turncoat, watcher"):
         load_participant("nobody", 0)
     assert isinstance(load_participant("Keeper", 0), type(load_participant("keeper", 1)))
     assert not isinstance(load_participant("keeper", 0), Approacher)

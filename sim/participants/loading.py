@@ -8,17 +8,20 @@ import inspect
 from sim.participants.base import SimulatedParticipant
 from sim.participants.builtin import BUILTIN
 from sim.participants.changing import CHANGING
+from sim.participants.unseen import UNSEEN
 
-#: Every participant loadable by name: the three built-ins and the harder ones of `changing`.
-NAMED = {**BUILTIN, **CHANGING}
+#: Every participant loadable by name: the three built-ins, the harder ones of `changing` and the
+#: held-out ones of `unseen`.
+NAMED = {**BUILTIN, **CHANGING, **UNSEEN}
 
 
 def load_participant(spec: str, seed: int) -> SimulatedParticipant:
     """A participant from `spec`, seeded: a built-in name (``"approacher"``, ``"chaser"``,
-    ``"socialite"``, or one of `changing`'s ``"keeper"``, ``"turncoat"``, ``"fickle"``; case and
-    surrounding spaces ignored) or ``"package.module:Class"`` naming a
-    concrete `SimulatedParticipant` subclass (``Class`` may be dotted, ``Outer.Inner``), which is
-    constructed as ``Class(seed=seed)``. A bad spec raises ValueError with one clear line."""
+    ``"socialite"``, one of `changing`'s ``"keeper"``, ``"turncoat"``, ``"fickle"``, or one of
+    `unseen`'s ``"midrange"``, ``"watcher"``, ``"anchorer"``; case and surrounding spaces
+    ignored) or ``"package.module:Class"`` naming a concrete `SimulatedParticipant` subclass
+    (``Class`` may be dotted, ``Outer.Inner``), which is constructed as ``Class(seed=seed)``.
+    A bad spec raises ValueError with one clear line."""
     if not isinstance(spec, str) or not spec.strip():
         raise ValueError(f"participant spec must be a name or 'package.module:Class', got {spec!r}")
     spec = spec.strip()

@@ -18,7 +18,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--subject",
         default="socialite",
-        help="simulated participant: approacher, chaser, socialite or package.module:Class",
+        help="simulated participant: approacher, chaser, socialite, keeper, turncoat, fickle, "
+        "midrange, watcher, anchorer or package.module:Class",
     )
     parser.add_argument("--condition", choices=("hmhe", "iec"), default="hmhe")
     parser.add_argument("--generations", type=int, default=3)

@@ -35,7 +35,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--subject",
         default="approacher",
-        help="simulated participant: approacher, chaser, socialite or package.module:Class",
+        help="simulated participant: approacher, chaser, socialite, keeper, turncoat, fickle, "
+        "midrange, watcher, anchorer or package.module:Class",
     )
     parser.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
     parser.add_argument(

@@ -216,12 +216,18 @@ def test_compare_to_pairs_each_method_with_the_baseline_over_participants() -> N
                 {"participant_id": f"p{p}", "subject": "keeper", "method": method}
                 | dict.fromkeys(("final_elite_score", "rated_true_score", "final_rating"), value)
                 | {"rated_gene_sd": 0.3, "pool_gene_sd": 0.3}
+                | {"final_elite_score_sd": value / 10, "final_elite_runs": 9}
             )
     measures = pd.DataFrame(rows)
     c = compare_to(measures, "iec").set_index("measure").loc["final_elite_score"]
     assert c["n_pairs"] == 3 and c["wins"] == 2
     assert c["mean_diff"] == pytest.approx((0.2 + 0.1 - 0.05) / 3)
-    assert method_summary(measures).set_index("method").loc["iec", "n"] == 3
+    assert "final_elite_score_sd" not in set(compare_to(measures, "iec")["measure"])  # not tested
+    summary = method_summary(measures).set_index("method")
+    assert summary.loc["iec", "n"] == 3
+    # the spread per method is the mean of the per-session SDs
+    assert summary.loc["iec", "final_elite_score_sd"] == pytest.approx((0.05 + 0.04 + 0.06) / 3)
+    assert summary.loc["iec", "final_elite_runs"] == 9
 
 
 def test_the_elite_rerun_builds_the_participant_the_session_played(
@@ -250,3 +256,34 @@ def test_the_elite_rerun_builds_the_participant_the_session_played(
     assert np.isfinite(score)
     assert seeds == [participant_seed(11, "P07")] * 2
     assert participant_seed(11, "P07") != 11
+
+
+@pytest.mark.slow
+def test_final_elites_are_re_run_three_times_by_default_with_their_spread(two_truths) -> None:
+    """Default 3 trials per elite: the SD (ddof 1) and count over every re-run of the session,
+    recomputed here from the re-runs themselves; the first trial keeps the one-trial seeds."""
+    import statistics
+
+    from console.analysis.ground_truth import rerun_scores
+
+    a, _ = two_truths
+    study = load_study(a)
+    truth = ground_truth(study, n_elites=2, seconds=1.0)
+    s = truth.sessions.set_index("session_id")
+    assert (s["final_elite_runs"] == 2 * 3).all()
+    assert (s["final_elite_score_sd"] > 0).all()
+    one = ground_truth(study, n_elites=2, trials_per_elite=1, seconds=1.0).sessions
+    one = one.set_index("session_id")
+    states = study.participant_states()
+    info = {x.session_id: x for x in study.sessions}
+    for sid, genes in final_elites(study.table("individuals"), 2).items():
+        runs = rerun_scores(info[sid], genes, 3, 1.0, states[sid])
+        flat = [float(v) for v in runs.ravel()]
+        assert s.loc[sid, "final_elite_score"] == pytest.approx(statistics.mean(flat))
+        assert s.loc[sid, "final_elite_score_sd"] == pytest.approx(statistics.stdev(flat))
+        assert one.loc[sid, "final_elite_score"] == pytest.approx(statistics.mean(runs[:, 0]))
+        assert one.loc[sid, "final_elite_runs"] == 2
+    summary = truth.summary.set_index(["condition", "measure"])
+    assert summary.loc[("hmhe", "final_elite_score_sd"), "mean"] == pytest.approx(
+        s.loc["P01_hmhe", "final_elite_score_sd"]
+    )

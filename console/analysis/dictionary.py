@@ -99,8 +99,37 @@ SHARED: dict[str, str] = {
     "subject": "the simulated participant (name or module:Class)",
     "rated_true_score": "mean participant_score of the last generation's rated trials",
     "final_elite_score": "mean participant_score of the top final elites, re-run headless",
+    "final_elite_score_sd": "sample SD (ddof 1) of the final elites' re-run scores, over every "
+    "elite and trial of the session (per method: the mean of the per-session SDs)",
+    "final_elite_runs": "re-runs of the final elites behind final_elite_score (elites x trials)",
 }
 FILE_SPECIFIC: dict[tuple[str, str], str] = {
+    ("estimate_accuracy_genes", "generation"): "generation whose ratings the estimate came from",
+    ("estimate_accuracy_genes", "individual"): "the estimated gene's pool index in it",
+    ("estimate_accuracy_genes", "estimate_as_run"): "the estimate breeding used "
+    "(individuals.fitness)",
+    ("estimate_accuracy_genes", "estimate_paper"): "the paper's eq. 1-2 (normalised) recomputed "
+    "from the generation's rated genes and ratings",
+    ("estimate_accuracy_genes", "rated_generation"): "first later generation that rated the same "
+    "genome (empty: never rated later)",
+    ("estimate_accuracy_genes", "later_rating"): "the rating it got then (empty: never rated "
+    "later)",
+    ("estimate_accuracy_genes", "true_score"): "the simulated participant's score of the gene "
+    "re-run headless, mean over --estimate-truth trials (empty: not re-run)",
+    ("estimate_accuracy_sessions", "reference"): "later_rating or true_score (see "
+    "estimate_accuracy_genes.csv)",
+    ("estimate_accuracy_sessions", "estimator"): "as_run (the estimate breeding used) or paper "
+    "(eq. 1-2 recomputed)",
+    ("estimate_accuracy_sessions", "n_pairs"): "estimated genes of the session with a value of "
+    "the reference",
+    ("estimate_accuracy_sessions", "spearman_rho"): "Spearman's rho of estimate and reference "
+    "over the session's pairs (empty below 3 pairs or for a constant estimate)",
+    ("estimate_accuracy_sessions", "mean_abs_error"): "mean |estimate - reference| over the "
+    "session's pairs",
+    ("estimate_accuracy_summary", "measure"): "the per-session measure summarised "
+    "(estimate_accuracy_sessions.csv)",
+    ("estimate_accuracy_summary", "mean"): "mean across sessions",
+    ("estimate_accuracy_summary", "n"): "sessions with a value",
     ("fig6_participant_scores", "measure"): "the generations table's measure summarised",
     ("fig7_participant_scores", "measure"): "the generations table's measure summarised",
     ("fig8_participant_scores", "score"): "category score, mean over administrations and "

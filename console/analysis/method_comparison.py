@@ -8,6 +8,9 @@ every method, so methods are compared paired over participants.
 Per session (`method_measures`):
 
     final_elite_score   true score of the final elites, re-run (`console.analysis.ground_truth`)
+    final_elite_score_sd, final_elite_runs
+                        the SD (ddof 1) over those re-runs and their number; reported beside
+                        the measures, not tested (`method_summary`: the mean of the SDs)
     rated_true_score    true score of the last generation's rated trials
     final_rating        mean rating of the last generation
     rated_gene_sd       diversity of the last generation's rated genes (paper Fig. 6)
@@ -26,7 +29,7 @@ from typing import Any
 import pandas as pd
 
 from console.analysis.generations import generation_measures
-from console.analysis.ground_truth import ground_truth
+from console.analysis.ground_truth import DEFAULT_TRIALS_PER_ELITE, SPREAD_COLUMNS, ground_truth
 from console.analysis.paired import paired_tests
 from console.store.dataset import Dataset
 
@@ -37,6 +40,7 @@ MEASURES = (
     "rated_gene_sd",
     "pool_gene_sd",
 )
+SUMMARISED = (*MEASURES, *SPREAD_COLUMNS)
 
 
 def method_label(condition: str, overrides: dict[str, Any] | None) -> str:
@@ -47,15 +51,10 @@ def method_label(condition: str, overrides: dict[str, Any] | None) -> str:
     return " ".join(parts)
 
 
-def method_measures(
-    study: Dataset, *, trials_per_elite: int = 1, seconds: float | None = None
-) -> pd.DataFrame:
-    """One row per session: method, subject, participant and `MEASURES`."""
-    truth = ground_truth(study, trials_per_elite=trials_per_elite, seconds=seconds).sessions
-    measures = generation_measures(study)
-    last = measures[
-        measures["generation"] == measures.groupby("session_id")["generation"].transform("max")
-    ].set_index("session_id")
+def session_methods(study: Dataset) -> pd.DataFrame:
+    """One row per session: session_id, participant_id, subject, method, and the pairing keys
+    `sweep` (the sweep's name, empty outside one) and `study_seed` (the seed run_session was
+    given: a participant's sessions share it)."""
     rows = []
     for s in study.sessions:
         given = s.meta.get("sweep")
@@ -66,20 +65,43 @@ def method_measures(
                 "participant_id": s.participant_id,
                 "subject": s.meta.get("subject"),
                 "method": method_label(s.condition, sweep.get("overrides")),
-                "final_rating": last["mean_rating"].get(s.session_id, float("nan")),
-                "rated_gene_sd": last["rated_gene_sd"].get(s.session_id, float("nan")),
-                "pool_gene_sd": last["pool_gene_sd"].get(s.session_id, float("nan")),
+                "sweep": str(sweep.get("sweep", "")),
+                "study_seed": s.meta.get("study_seed"),
             }
         )
-    frame = pd.DataFrame(rows)
-    keep = truth[["session_id", "final_elite_score", "rated_true_score"]]
+    columns = ["session_id", "participant_id", "subject", "method", "sweep", "study_seed"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def method_measures(
+    study: Dataset,
+    *,
+    trials_per_elite: int = DEFAULT_TRIALS_PER_ELITE,
+    seconds: float | None = None,
+) -> pd.DataFrame:
+    """One row per session: method, subject, participant, pairing keys, `MEASURES` and the
+    final elites' spread."""
+    truth = ground_truth(study, trials_per_elite=trials_per_elite, seconds=seconds).sessions
+    measures = generation_measures(study)
+    last = measures[
+        measures["generation"] == measures.groupby("session_id")["generation"].transform("max")
+    ].set_index("session_id")
+    frame = session_methods(study)
+    for column, source in (
+        ("final_rating", "mean_rating"),
+        ("rated_gene_sd", "rated_gene_sd"),
+        ("pool_gene_sd", "pool_gene_sd"),
+    ):
+        frame[column] = frame["session_id"].map(last[source]).astype(float)
+    keep = truth[["session_id", "final_elite_score", "rated_true_score", *SPREAD_COLUMNS]]
     return frame.merge(keep, on="session_id", how="left")
 
 
 def method_summary(measures: pd.DataFrame, by: tuple[str, ...] = ("method",)) -> pd.DataFrame:
-    """Mean of every measure per method (and subject, if asked) and the number of sessions."""
+    """Mean of every measure (and of the final elites' per-session SD and runs, where given)
+    per method (and subject, if asked) and the number of sessions."""
     grouped = measures.groupby(list(by), sort=True)
-    out = grouped[list(MEASURES)].mean()
+    out = grouped[[m for m in SUMMARISED if m in measures]].mean()
     out["n"] = grouped.size()
     return out.reset_index()
 

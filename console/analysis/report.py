@@ -22,8 +22,14 @@ Every number in report.md is in one of the CSVs written beside it:
     estimator_diagnostics_summary.csv     the same per condition and generation (mean, SD, SE, n)
     estimator_correlations.csv            per condition and generation: rho of the estimate with
                                           the later rating and the true score
+    estimate_accuracy_genes.csv           per estimated gene of every HMHE session: the estimate
+                                          as run and the paper's, the later rating, true score
+    estimate_accuracy_sessions.csv        per session: rho and MAE of each against each reference
+    estimate_accuracy_summary.csv         the same per condition (mean, SD, SE, n sessions)
     true_scores.csv                       per session: true score of the last generation's rated
-                                          trials and of the final elites (simulated participants)
+                                          trials and of the final elites (simulated participants),
+                                          the SD and number of the final elites' re-runs
+    true_score_summary.csv                the same per cell and condition (mean, SD, SE, n)
     true_score_comparison.csv             paired tests of the true scores between conditions
 
 Sessions that did not complete (interrupted, still running) are left out by default, and the
@@ -43,6 +49,7 @@ from pathlib import Path
 
 from console.analysis.behaviour import DEFAULT_BAND
 from console.analysis.dictionary import analysis_dictionary
+from console.analysis.ground_truth import DEFAULT_TRIALS_PER_ELITE
 from console.analysis.report_text import report_lines
 from console.analysis.results import Analysis, chosen_sessions, compute_analysis
 from console.export.writer import (
@@ -66,19 +73,26 @@ def analyze_study(
     band: float = DEFAULT_BAND,
     figures: bool = True,
     force: bool = False,
-    elite_trials: int = 1,
+    elite_trials: int = DEFAULT_TRIALS_PER_ELITE,
+    estimate_truth: int = 0,
 ) -> Analysis:
     """Compute everything, write the CSVs, figures and report.md into OUT (empty or new, unless
     FORCE: then this run's files replace an earlier run's).
 
-    `elite_trials`: seeded re-runs of each final elite for its true score (simulated
-    participants with a score only; 0 skips them), `console.analysis.ground_truth`."""
+    `elite_trials`: seeded re-runs of each final elite for its true score and their spread
+    (simulated participants with a score only; 0 skips them), `console.analysis.ground_truth`;
+    `estimate_truth`: the same for every estimated gene (default 0: none, they are many),
+    `console.analysis.estimate_accuracy`."""
     out = Path(out)
     refuse_non_empty(out, force, "analysis output")
     chosen_sessions(study, include_incomplete)  # refused before anything is made
     ensure_writable(out)
     analysis = compute_analysis(
-        study, include_incomplete=include_incomplete, band=band, elite_trials=elite_trials
+        study,
+        include_incomplete=include_incomplete,
+        band=band,
+        elite_trials=elite_trials,
+        estimate_truth=estimate_truth,
     )
     return write_analysis(analysis, out, figures=figures)
 

@@ -6,6 +6,7 @@ import math
 
 import pandas as pd
 
+from console.analysis.ground_truth import SPREAD_COLUMNS
 from console.analysis.paired import TEST_COLUMNS, policy_text
 from console.analysis.results import Analysis
 
@@ -239,6 +240,43 @@ def _diagnostics_section(analysis: Analysis) -> list[str]:
     )
 
 
+def _estimate_accuracy_section(analysis: Analysis) -> list[str]:
+    """The estimates as run and the paper's, per session, against the later rating and the
+    true score (`estimate_accuracy`)."""
+    estimates = analysis.estimates
+    if estimates is None:
+        return []
+    runs = estimates.truth_runs
+    truth = (
+        f"the true score (each estimated gene re-run, {runs} seeded trial{'s' * (runs != 1)})"
+        if runs > 0
+        else "the true score when `--estimate-truth N` re-runs each estimated gene (not run)"
+    )
+    return _section(
+        "Accuracy of the estimates, per session",
+        [
+            "Every gene an HMHE session estimated: the estimate breeding used (`as_run`) and the",
+            "paper's eq. 1-2 recomputed from the same generation's ratings (`paper`; equal to",
+            "`as_run` where the session ran the paper's estimator), against the rating the same",
+            "genome got when rated in a later generation (elite copies; it carries the",
+            "participant's drift) and, for simulated participants with a score,",
+            f"{truth}.",
+            "Per session Spearman's rho (does the estimate order the unrated genes as the",
+            "reference does: what roulette and elitism use; none below 3 pairs; near 0: no",
+            "better than chance) and the mean absolute error (its level too); below, mean and",
+            "SD across sessions and n sessions. Plain IEC rates every gene: its sessions have no",
+            "rows. Data: `estimate_accuracy_summary.csv`, `estimate_accuracy_sessions.csv`,",
+            "`estimate_accuracy_genes.csv`.",
+            "",
+            markdown_table(
+                estimates.summary,
+                ["condition", "reference", "estimator", "measure", "mean", "sd", "n"],
+                empty="Not computed (no HMHE session estimated a gene).",
+            ),
+        ],
+    )
+
+
 def _truth_section(analysis: Analysis) -> list[str]:
     """The simulated participants' true scores (`ground_truth`); none when no session has one."""
     truth = analysis.truth
@@ -247,15 +285,31 @@ def _truth_section(analysis: Analysis) -> list[str]:
     ):
         return []
     comparison = truth.comparison
+    summary = truth.summary
+    if not summary.empty:
+        summary = summary[summary["measure"].isin(["final_elite_score", *SPREAD_COLUMNS])]
     return _section(
         "True score (simulated participants)",
         [
             "The participant's noise-free, drift-free score: mean over the last generation's",
             "rated trials, and of the final elites re-run headless (top elites by fitness, the",
-            "number plain IEC keeps; see `console/analysis/ground_truth.py`). Paired over",
-            "participants within a sweep cell, with the statistics policy above; Holm over the",
-            "cells and measures of one condition pair.",
-            "Data: `true_scores.csv`, `true_score_comparison.csv`.",
+            "number plain IEC keeps, each re-run in several seeded trials; see",
+            "`console/analysis/ground_truth.py`).",
+            "",
+            "Final elites, per cell and condition across sessions: `final_elite_score`, its",
+            "spread `final_elite_score_sd` (per session the SD over all its elite re-runs, elites",
+            "and trials together; here the mean of those SDs) and `final_elite_runs` (re-runs",
+            "per session); the SD holds the differences between the elites as well as between",
+            "the trials of one elite. Data: `true_scores.csv`, `true_score_summary.csv`.",
+            "",
+            markdown_table(
+                summary,
+                ["cell", "condition", "measure", "mean", "sd", "n"],
+                empty="Final elites not re-run.",
+            ),
+            "",
+            "Paired over participants within a sweep cell, with the statistics policy above; Holm",
+            "over the cells and measures of one condition pair. Data: `true_score_comparison.csv`.",
             "",
             markdown_table(
                 comparison,
@@ -291,5 +345,6 @@ def report_lines(analysis: Analysis) -> list[str]:
         *_behaviour_section(analysis),
         *_estimation_section(analysis),
         *_diagnostics_section(analysis),
+        *_estimate_accuracy_section(analysis),
         *_truth_section(analysis),
     ]

@@ -11,6 +11,7 @@ import pandas as pd
 from console.analysis.aggregate import with_generation_number
 from console.analysis.behaviour import DEFAULT_BAND, approach_evade
 from console.analysis.diversity import fig6_diversity
+from console.analysis.estimate_accuracy import EstimateAccuracy, estimate_accuracy
 from console.analysis.estimation import estimation_accuracy, estimation_pairs
 from console.analysis.estimator_diagnostics import (
     estimate_correlations,
@@ -20,7 +21,7 @@ from console.analysis.estimator_diagnostics import (
 from console.analysis.figure_statistics import FigureTests, fig6_tests, fig7_tests
 from console.analysis.fitness import fig7_fitness
 from console.analysis.generations import generation_measures
-from console.analysis.ground_truth import GroundTruth, ground_truth
+from console.analysis.ground_truth import DEFAULT_TRIALS_PER_ELITE, GroundTruth, ground_truth
 from console.analysis.questionnaire_stats import Fig8, fig8_questionnaire
 from console.analysis.study_notes import study_notes
 from console.errors import ConsoleError
@@ -55,6 +56,7 @@ class Analysis:
     diagnostics_summary: pd.DataFrame = field(default_factory=pd.DataFrame)
     correlations: pd.DataFrame = field(default_factory=pd.DataFrame)
     truth: GroundTruth | None = None
+    estimates: EstimateAccuracy | None = None
     notes: list[str] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
     band: float = DEFAULT_BAND
@@ -62,6 +64,8 @@ class Analysis:
     def tables(self) -> dict[str, pd.DataFrame]:
         """Every CSV of the analysis by its name (without .csv), in the order written."""
         truth = self.truth
+        empty = pd.DataFrame()
+        estimates = self.estimates or EstimateAccuracy(empty, empty, empty)
         return {
             "sessions": self.sessions,
             "generation_measures": self.measures,
@@ -80,7 +84,11 @@ class Analysis:
             "estimator_diagnostics": self.diagnostics,
             "estimator_diagnostics_summary": self.diagnostics_summary,
             "estimator_correlations": self.correlations,
+            "estimate_accuracy_genes": estimates.genes,
+            "estimate_accuracy_sessions": estimates.sessions,
+            "estimate_accuracy_summary": estimates.summary,
             "true_scores": pd.DataFrame() if truth is None else truth.sessions,
+            "true_score_summary": pd.DataFrame() if truth is None else truth.summary,
             "true_score_comparison": pd.DataFrame() if truth is None else truth.comparison,
         }
 
@@ -101,9 +109,12 @@ def compute_analysis(
     *,
     include_incomplete: bool = False,
     band: float = DEFAULT_BAND,
-    elite_trials: int = 1,
+    elite_trials: int = DEFAULT_TRIALS_PER_ELITE,
+    estimate_truth: int = 0,
 ) -> Analysis:
-    """Every table and note of the analysis of STUDY (see `console.analysis.report`)."""
+    """Every table and note of the analysis of STUDY (see `console.analysis.report`);
+    `estimate_truth`: seeded re-runs of every estimated gene for its true score (0: none),
+    `console.analysis.estimate_accuracy`."""
     chosen = chosen_sessions(study, include_incomplete)
     notes = study_notes(study, chosen, include_incomplete)
     chosen_ids = {s.session_id for s in chosen.sessions}
@@ -121,8 +132,9 @@ def compute_analysis(
     accuracy, accuracy_notes = estimation_accuracy(pairs)
     diagnostics = estimator_measures(chosen.table("individuals"))
     truth = ground_truth(chosen, trials_per_elite=elite_trials, rerun=elite_trials > 0)
+    estimates = estimate_accuracy(chosen, truth_runs=estimate_truth, pairs=pairs)
     notes += tests6.notes + tests7.notes + fig8.notes + behaviour_notes + accuracy_notes
-    notes += truth.notes
+    notes += truth.notes + estimates.notes
     return Analysis(
         Path(),
         sessions,
@@ -139,6 +151,7 @@ def compute_analysis(
         diagnostics_summary=estimator_summary(diagnostics),
         correlations=estimate_correlations(pairs),
         truth=truth,
+        estimates=estimates,
         notes=notes,
         band=band,
     )

@@ -30,10 +30,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--elite-trials",
         type=int,
-        default=1,
+        default=3,
         metavar="N",
         help="seeded headless re-runs of each final elite of a simulated participant with a "
-        "score, for its true score (default 1; 0 skips the re-runs)",
+        "score, for its true score and its spread (default 3; 0 skips the re-runs)",
+    )
+    parser.add_argument(
+        "--estimate-truth",
+        type=int,
+        default=0,
+        metavar="N",
+        help="seeded headless re-runs of every gene HMHE estimated, for the true score its "
+        "estimates are judged against (default 0: none; costly, every estimate of every "
+        "generation runs the physics)",
     )
 
 
@@ -51,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConsoleError(f"--band must be a non-negative number of m/s, got {args.band}")
     if args.elite_trials < 0:
         raise ConsoleError(f"--elite-trials must be 0 or more, got {args.elite_trials}")
+    if args.estimate_truth < 0:
+        raise ConsoleError(f"--estimate-truth must be 0 or more, got {args.estimate_truth}")
     study = read_dataset(args.data)  # a store, or an export a collaborator was sent
     analysis = analyze_study(
         study,
@@ -60,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
         figures=not args.no_figures,
         force=args.force,
         elite_trials=args.elite_trials,
+        estimate_truth=args.estimate_truth,
     )
     console = Console()
     print_analysis(analysis, console)

@@ -20,10 +20,15 @@ Per session (`method_measures`):
 method - baseline over the participants both ran, with `console.analysis.paired.paired_tests`
 (Wilcoxon signed-rank as R computes it; paired t; d_z; rank-biserial r), uncorrected across
 methods and measures (the findings say how many tests there are).
+
+`reach_measures(study, baseline)`: the ratings each method needed to reach the baseline's (plain
+IEC's) final true score, from the true score of every generation's elites
+(`console.analysis.ratings_to_reach`, which defines it); optional, it re-runs the physics.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any
 
 import pandas as pd
@@ -31,6 +36,7 @@ import pandas as pd
 from console.analysis.generations import generation_measures
 from console.analysis.ground_truth import DEFAULT_TRIALS_PER_ELITE, SPREAD_COLUMNS, ground_truth
 from console.analysis.paired import paired_tests
+from console.analysis.ratings_to_reach import elite_trajectory, ratings_to_reach, reach_summary
 from console.store.dataset import Dataset
 
 MEASURES = (
@@ -135,3 +141,32 @@ def compare_to(measures: pd.DataFrame, baseline: str) -> pd.DataFrame:
                 }
             )
     return pd.DataFrame(rows)
+
+
+@dataclass
+class ReachMeasures:
+    """Per session and generation the elites' true score (`trajectory`), per session the
+    ratings to reach the baseline's final score (`reach`), per method their summary."""
+
+    trajectory: pd.DataFrame
+    reach: pd.DataFrame
+    summary: pd.DataFrame
+    notes: list[str] = field(default_factory=list)
+
+
+def reach_measures(
+    study: Dataset,
+    baseline: str,
+    *,
+    trials: int = 1,
+    seconds: float | None = None,
+) -> ReachMeasures:
+    """The elites' true score after every generation (re-run `trials` seeded trials each) and
+    the ratings every method needed to reach BASELINE's final one, paired over participants
+    (`console.analysis.ratings_to_reach`)."""
+    trajectory, notes = elite_trajectory(study, trials=trials, seconds=seconds)
+    trajectory = session_methods(study).merge(trajectory, on="session_id", how="inner")
+    reach = ratings_to_reach(trajectory, baseline)
+    if trajectory.empty or not (trajectory["method"] == baseline).any():
+        notes.append(f"ratings_to_reach: no session of the baseline method {baseline!r}")
+    return ReachMeasures(trajectory, reach, reach_summary(reach), notes)

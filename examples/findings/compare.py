@@ -6,7 +6,13 @@
 Writes OUT/<sweep>-measures.csv (one row per session), -summary.csv (per method), -by-subject.csv
 and -vs-<baseline>.csv (paired tests against plain IEC and against the no-selection controls),
 and prints them as markdown tables. Re-runs each session's top 3 final elites for their true
-score (`--elite-trials`, default 2 seeded trials each).
+score (`--elite-trials`, default 2 seeded trials each, as docs/findings.md was computed).
+
+`--ratings-to-reach` also re-runs the top 3 elites of every generation (once each) and writes
+OUT/<sweep>-elite-trajectory.csv, -ratings-to-reach.csv (per session: the ratings given before
+its elites' true score reached plain IEC's final one) and -ratings-to-reach-summary.csv (per
+method: median and share of participants reached); `console/analysis/ratings_to_reach.py`
+defines them. It costs generations x 3 re-runs per session.
 """
 
 from __future__ import annotations
@@ -14,11 +20,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from console.analysis.method_comparison import compare_to, method_measures, method_summary
-from console.analysis.report import markdown_table
-from console.export import load_study
-from console.export.study import Study
+from console.analysis.method_comparison import (
+    compare_to,
+    method_measures,
+    method_summary,
+    reach_measures,
+)
+from console.analysis.report_text import markdown_table
 from console.export.writer import write_frame_csv
+from console.store.dataset import read_dataset
 
 BASELINES = ("iec no_selection=False", "iec no_selection=True", "hmhe no_selection=True")
 
@@ -29,14 +39,18 @@ def main() -> None:
     parser.add_argument("sweep")
     parser.add_argument("--out", required=True)
     parser.add_argument("--elite-trials", type=int, default=2)
+    parser.add_argument(
+        "--ratings-to-reach",
+        action="store_true",
+        help=f"ratings each method needed to reach {BASELINES[0]!r}'s final true score",
+    )
     args = parser.parse_args()
-    store = load_study(args.data).select()
-    chosen = [
-        s
+    store = read_dataset(args.data).select()
+    study = store.only(
+        s.session_id
         for s in store.sessions
         if isinstance(s.meta.get("sweep"), dict) and s.meta["sweep"].get("sweep") == args.sweep
-    ]
-    study = Study(store.root, chosen, list(store.notes))
+    )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     measures = method_measures(study, trials_per_elite=args.elite_trials)
@@ -47,6 +61,13 @@ def main() -> None:
     }
     for baseline in BASELINES:
         tables[f"vs-{baseline.replace(' ', '_')}"] = compare_to(measures, baseline)
+    if args.ratings_to_reach:
+        reach = reach_measures(study, BASELINES[0])
+        write_frame_csv(reach.trajectory, out / f"{args.sweep}-elite-trajectory.csv")
+        tables["ratings-to-reach"] = reach.reach
+        tables["ratings-to-reach-summary"] = reach.summary
+        for note in reach.notes:
+            print(f"note: {note}")
     for name, frame in tables.items():
         write_frame_csv(frame, out / f"{args.sweep}-{name}.csv")
         print(f"\n### {args.sweep}: {name}\n")

@@ -140,7 +140,6 @@ def rerun_scores(
     the world seed `derive_seed(session seed, *seed_keys[i], t)` and the participant's trial
     `begin_trial(10**6 + slots[i], t)` (which seeds its driving); by default
     `seed_keys[i] = ("elite", i)` and `slots[i] = i`, the final elites' re-runs."""
-    # Long because one World serves every re-run: building it costs more than a short trial.
     from console.config import ExperimentConfig
     from console.seeds import derive_seed, participant_seed
     from sim import World

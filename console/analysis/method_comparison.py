@@ -8,6 +8,9 @@ every method, so methods are compared paired over participants.
 Per session (`method_measures`):
 
     final_elite_score   true score of the final elites, re-run (`console.analysis.ground_truth`)
+    final_elite_score_sd, final_elite_runs
+                        the SD (ddof 1) over those re-runs and their number; reported beside
+                        the measures, not tested (`method_summary`: the mean of the SDs)
     rated_true_score    true score of the last generation's rated trials
     final_rating        mean rating of the last generation
     rated_gene_sd       diversity of the last generation's rated genes (paper Fig. 6)
@@ -17,17 +20,23 @@ Per session (`method_measures`):
 method - baseline over the participants both ran, with `console.analysis.paired.paired_tests`
 (Wilcoxon signed-rank as R computes it; paired t; d_z; rank-biserial r), uncorrected across
 methods and measures (the findings say how many tests there are).
+
+`reach_measures(study, baseline)`: the ratings each method needed to reach the baseline's (plain
+IEC's) final true score, from the true score of every generation's elites
+(`console.analysis.ratings_to_reach`, which defines it); optional, it re-runs the physics.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any
 
 import pandas as pd
 
 from console.analysis.generations import generation_measures
-from console.analysis.ground_truth import ground_truth
+from console.analysis.ground_truth import DEFAULT_TRIALS_PER_ELITE, SPREAD_COLUMNS, ground_truth
 from console.analysis.paired import paired_tests
+from console.analysis.ratings_to_reach import elite_trajectory, ratings_to_reach, reach_summary
 from console.store.dataset import Dataset
 
 MEASURES = (
@@ -37,6 +46,7 @@ MEASURES = (
     "rated_gene_sd",
     "pool_gene_sd",
 )
+SUMMARISED = (*MEASURES, *SPREAD_COLUMNS)
 
 
 def method_label(condition: str, overrides: dict[str, Any] | None) -> str:
@@ -47,15 +57,10 @@ def method_label(condition: str, overrides: dict[str, Any] | None) -> str:
     return " ".join(parts)
 
 
-def method_measures(
-    study: Dataset, *, trials_per_elite: int = 1, seconds: float | None = None
-) -> pd.DataFrame:
-    """One row per session: method, subject, participant and `MEASURES`."""
-    truth = ground_truth(study, trials_per_elite=trials_per_elite, seconds=seconds).sessions
-    measures = generation_measures(study)
-    last = measures[
-        measures["generation"] == measures.groupby("session_id")["generation"].transform("max")
-    ].set_index("session_id")
+def session_methods(study: Dataset) -> pd.DataFrame:
+    """One row per session: session_id, participant_id, subject, method, and the pairing keys
+    `sweep` (the sweep's name, empty outside one) and `study_seed` (the seed run_session was
+    given: a participant's sessions share it)."""
     rows = []
     for s in study.sessions:
         given = s.meta.get("sweep")
@@ -66,20 +71,43 @@ def method_measures(
                 "participant_id": s.participant_id,
                 "subject": s.meta.get("subject"),
                 "method": method_label(s.condition, sweep.get("overrides")),
-                "final_rating": last["mean_rating"].get(s.session_id, float("nan")),
-                "rated_gene_sd": last["rated_gene_sd"].get(s.session_id, float("nan")),
-                "pool_gene_sd": last["pool_gene_sd"].get(s.session_id, float("nan")),
+                "sweep": str(sweep.get("sweep", "")),
+                "study_seed": s.meta.get("study_seed"),
             }
         )
-    frame = pd.DataFrame(rows)
-    keep = truth[["session_id", "final_elite_score", "rated_true_score"]]
+    columns = ["session_id", "participant_id", "subject", "method", "sweep", "study_seed"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def method_measures(
+    study: Dataset,
+    *,
+    trials_per_elite: int = DEFAULT_TRIALS_PER_ELITE,
+    seconds: float | None = None,
+) -> pd.DataFrame:
+    """One row per session: method, subject, participant, pairing keys, `MEASURES` and the
+    final elites' spread."""
+    truth = ground_truth(study, trials_per_elite=trials_per_elite, seconds=seconds).sessions
+    measures = generation_measures(study)
+    last = measures[
+        measures["generation"] == measures.groupby("session_id")["generation"].transform("max")
+    ].set_index("session_id")
+    frame = session_methods(study)
+    for column, source in (
+        ("final_rating", "mean_rating"),
+        ("rated_gene_sd", "rated_gene_sd"),
+        ("pool_gene_sd", "pool_gene_sd"),
+    ):
+        frame[column] = frame["session_id"].map(last[source]).astype(float)
+    keep = truth[["session_id", "final_elite_score", "rated_true_score", *SPREAD_COLUMNS]]
     return frame.merge(keep, on="session_id", how="left")
 
 
 def method_summary(measures: pd.DataFrame, by: tuple[str, ...] = ("method",)) -> pd.DataFrame:
-    """Mean of every measure per method (and subject, if asked) and the number of sessions."""
+    """Mean of every measure (and of the final elites' per-session SD and runs, where given)
+    per method (and subject, if asked) and the number of sessions."""
     grouped = measures.groupby(list(by), sort=True)
-    out = grouped[list(MEASURES)].mean()
+    out = grouped[[m for m in SUMMARISED if m in measures]].mean()
     out["n"] = grouped.size()
     return out.reset_index()
 
@@ -113,3 +141,32 @@ def compare_to(measures: pd.DataFrame, baseline: str) -> pd.DataFrame:
                 }
             )
     return pd.DataFrame(rows)
+
+
+@dataclass
+class ReachMeasures:
+    """Per session and generation the elites' true score (`trajectory`), per session the
+    ratings to reach the baseline's final score (`reach`), per method their summary."""
+
+    trajectory: pd.DataFrame
+    reach: pd.DataFrame
+    summary: pd.DataFrame
+    notes: list[str] = field(default_factory=list)
+
+
+def reach_measures(
+    study: Dataset,
+    baseline: str,
+    *,
+    trials: int = 1,
+    seconds: float | None = None,
+) -> ReachMeasures:
+    """The elites' true score after every generation (re-run `trials` seeded trials each) and
+    the ratings every method needed to reach BASELINE's final one, paired over participants
+    (`console.analysis.ratings_to_reach`)."""
+    trajectory, notes = elite_trajectory(study, trials=trials, seconds=seconds)
+    trajectory = session_methods(study).merge(trajectory, on="session_id", how="inner")
+    reach = ratings_to_reach(trajectory, baseline)
+    if trajectory.empty or not (trajectory["method"] == baseline).any():
+        notes.append(f"ratings_to_reach: no session of the baseline method {baseline!r}")
+    return ReachMeasures(trajectory, reach, reach_summary(reach), notes)

@@ -26,7 +26,7 @@ from sim.motor_agent import (
     MotorAgentNetwork,
     genome_of,
 )
-from sim.types import Events, HumanCommand, RobotState, Sensors, Snapshot
+from sim.types import Events, HumanCommand, ParticipantView, RobotState, Sensors, Snapshot
 
 _LAZY = {
     "World": "sim.world",
@@ -46,6 +46,7 @@ __all__ = [
     "Events",
     "HumanCommand",
     "MotorAgentNetwork",
+    "ParticipantView",
     "RobotState",
     "Sensors",
     "SimulatedParticipant",

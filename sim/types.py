@@ -2,6 +2,8 @@
 
 Snapshots are small frozen dataclasses of floats and bools: cheap to keep as telemetry, to draw,
 and to compare for determinism. `Snapshot.flat()` gives one flat dict for a telemetry row.
+`Snapshot.participant_view()` is the part of it a participant perceives (`ParticipantView`):
+what simulated participants and partner models drive by.
 """
 
 from __future__ import annotations
@@ -100,3 +102,33 @@ class Snapshot:
         row.update({f"cmd_{k}": v for k, v in asdict(self.command).items()})
         row.update({f"event_{k}": v for k, v in asdict(self.events).items()})
         return row
+
+    def participant_view(self) -> ParticipantView:
+        """What the participant perceives of this tick: the snapshot without the program robot's
+        sensor readings and Motor-Agent outputs."""
+        return ParticipantView(self.tick, self.t, self.human, self.robot, self.command, self.events)
+
+
+@dataclass(frozen=True, slots=True)
+class ParticipantView:
+    """What a person in the arena, or at the console's screen, perceives after one control tick.
+
+    - `human`: their own robot (they drive it and see through its camera).
+    - `robot`: the program robot as seen: pose, velocity, neck and eye angles (the arena and
+      first-person views draw its head and eyes; `console.render.scene`), and its battery,
+      which the trial screen's HUD shows as "Robot battery" (`console.render.hud_text`).
+    - `command`: the command they applied.
+    - `events`: their own sound and charge buttons; contact, with its peak force and impulse,
+      felt through the joystick's force feedback; and the battery the gun charged, seen as the
+      beam reaching the robot and the HUD's battery rising.
+
+    Never the program robot's sonar, bumper and ear readings or its Motor-Agent outputs: no
+    person can see those.
+    """
+
+    tick: int  # control ticks since reset
+    t: float  # simulated seconds since reset
+    human: RobotState
+    robot: RobotState
+    command: HumanCommand = field(default_factory=HumanCommand)
+    events: Events = field(default_factory=Events)

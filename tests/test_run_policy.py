@@ -26,6 +26,7 @@ from console.run.player import SimulatedPlayer, StillDriver
 from console.run.schedule import Schedule
 from console.run.trial_run import TrialRun
 from console.run.worlds import WorldKeeper
+from sim.types import ParticipantView
 
 
 class PolicyLog:
@@ -130,8 +131,10 @@ def test_trial_run_ends_at_the_time_limit_or_when_the_driver_wants_to_rate(
     proto.submit_rating(0.5)
 
     class Eager(StillDriver):
-        def wants_to_rate(self, snapshot: Any) -> bool:
-            return snapshot.tick >= 3
+        def wants_to_rate(self, view: Any) -> bool:
+            # The driver is given what a person perceives, not the program robot's sensors.
+            assert isinstance(view, ParticipantView)
+            return view.tick >= 3
 
     step = proto.next_step()
     assert isinstance(step, TrialStep)

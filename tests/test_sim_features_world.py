@@ -57,7 +57,7 @@ def stand_still(snap: Snapshot, k: int) -> HumanCommand:
 def participant_drive(spec: str) -> Callable[[Snapshot, int], HumanCommand]:
     p = load_participant(spec, 1)
     p.begin_trial(0, 0)
-    return lambda snap, k: p.command(snap)
+    return lambda snap, k: p.command(snap.participant_view())
 
 
 def test_features_split_an_approaching_robot_from_an_evading_one(world: World) -> None:
@@ -104,7 +104,7 @@ def test_participants_rate_the_real_behaviour_by_their_taste(world: World) -> No
     for cls in (Approacher, Chaser):
         for name, g in (("approach", APPROACHER), ("evade", EVADER)):
             p = quiet(cls)
-            snaps = run(world, g, lambda snap, k, p=p: p.command(snap))
+            snaps = run(world, g, lambda snap, k, p=p: p.command(snap.participant_view()))
             ratings[cls.__name__, name] = p.rate(behaviour_features(snaps))
     assert ratings["Approacher", "approach"] > ratings["Approacher", "evade"]
     assert ratings["Chaser", "evade"] > ratings["Chaser", "approach"]

@@ -26,7 +26,7 @@ from sim.participants import (
     construct_of,
     load_participant,
 )
-from sim.types import HumanCommand, RobotState, Sensors, Snapshot
+from sim.types import HumanCommand, ParticipantView, RobotState
 
 # -- behaviour to rate -------------------------------------------------------------------------
 BASE = dict.fromkeys(FEATURE_NAMES, 0.0) | {"mean_distance": 2.0, "duration_s": 60.0}
@@ -306,21 +306,18 @@ def test_real_instruments_every_item_understood_and_answer_accepted() -> None:
 
 
 # -- driving -----------------------------------------------------------------------------------
-QUIET = Sensors(*([4.0] * 4), *([0.0] * 6))
-
-
 def body(x: float, y: float, yaw: float = 0.0, battery: float = 1.0) -> RobotState:
     return RobotState(x, y, yaw, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, battery)
 
 
 def drive(
     p: SimulatedParticipant, seconds: float, robot_at: RobotState, dt: float = 0.05
-) -> tuple[list[HumanCommand], list[Snapshot]]:
+) -> tuple[list[HumanCommand], list[ParticipantView]]:
     """Close the loop with an ideal omnidirectional base around a program robot held still."""
     me = body(-2.5, -1.0)
     commands, snaps = [], []
     for k in range(int(seconds / dt)):
-        snap = Snapshot(k, k * dt, me, robot_at, QUIET)
+        snap = ParticipantView(k, k * dt, me, robot_at)
         cmd = p.command(snap)
         c, s = math.cos(me.yaw), math.sin(me.yaw)
         vx, vy = c * cmd.vx - s * cmd.vy, s * cmd.vx + c * cmd.vy
@@ -333,7 +330,7 @@ def drive(
     return commands, snaps
 
 
-def distance(s: Snapshot) -> float:
+def distance(s: ParticipantView) -> float:
     return math.hypot(s.robot.x - s.human.x, s.robot.y - s.human.y)
 
 
@@ -384,7 +381,7 @@ def test_wants_to_rate_after_its_patience_and_sooner_when_tired() -> None:
         at = p.patience_s
 
         def wants(t: float) -> bool:
-            return p.wants_to_rate(Snapshot(0, t, body(0, 0), body(2, 0), QUIET))
+            return p.wants_to_rate(ParticipantView(0, t, body(0, 0), body(2, 0)))
 
         assert not wants(at - 0.05) and wants(at) and wants(at + 100.0)
         return at
@@ -397,12 +394,13 @@ def test_wants_to_rate_after_its_patience_and_sooner_when_tired() -> None:
 
 
 # -- resume ------------------------------------------------------------------------------------
-def passing_by(n: int) -> list[Snapshot]:
+def passing_by(n: int) -> list[ParticipantView]:
     """An open-loop trial: the participant's robot circles a program robot whose battery is low,
     so driving, sound and the charger all draw on the participant's state."""
     return [
-        Snapshot(k, 0.05 * k, body(2 * math.cos(0.01 * k), 2 * math.sin(0.01 * k), 0.01 * k),
-                 body(0.0, 0.0, battery=0.2), QUIET)
+        ParticipantView(k, 0.05 * k,
+                        body(2 * math.cos(0.01 * k), 2 * math.sin(0.01 * k), 0.01 * k),
+                        body(0.0, 0.0, battery=0.2))
         for k in range(n)
     ]  # fmt: skip
 
@@ -410,7 +408,7 @@ def passing_by(n: int) -> list[Snapshot]:
 TRIAL = passing_by(300)
 
 
-def feed(p: SimulatedParticipant, snaps: list[Snapshot]) -> list[object]:
+def feed(p: SimulatedParticipant, snaps: list[ParticipantView]) -> list[object]:
     return [(p.command(s), p.wants_to_rate(s)) for s in snaps]
 
 

@@ -129,7 +129,7 @@ def rerun_elite_scores(
                 )
                 snapshots = []
                 for _ in range(steps):
-                    snap = world.step(participant.command(snap))
+                    snap = world.step(participant.command(snap.participant_view()))
                     snapshots.append(snap)
                 score = participant.score(behaviour_features(snapshots))
                 scores.append(float("nan") if score is None else score)

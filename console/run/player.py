@@ -2,7 +2,8 @@
 
 One policy for every front end that lets a simulated participant take part: the headless runner
 submits its values at once, the demo shows them on the screens' sliders first. A `Driver` is what
-steps a trial's world (`command`) and asks to rate (`wants_to_rate`); a person's front end gives
+steps a trial's world (`command`) and asks to rate (`wants_to_rate`), both from a
+`sim.types.ParticipantView` (what a person perceives of the last tick); a person's front end gives
 its own (keyboard, gamepad), a simulated participant's is `SimulatedPlayer.driver_for(step)`.
 """
 
@@ -14,23 +15,23 @@ from typing import Any, Protocol
 
 from console.protocol import ComparisonStep, QuestionnaireStep, RatingStep, TrialStep
 from sim.participants import SimulatedParticipant, load_participant
-from sim.types import HumanCommand, Snapshot
+from sim.types import HumanCommand, ParticipantView
 
 
 class Driver(Protocol):
     """What drives one trial: the command for the next tick, and whether to end it and rate."""
 
-    def command(self, snapshot: Snapshot) -> HumanCommand: ...
-    def wants_to_rate(self, snapshot: Snapshot) -> bool: ...
+    def command(self, view: ParticipantView) -> HumanCommand: ...
+    def wants_to_rate(self, view: ParticipantView) -> bool: ...
 
 
 class StillDriver:
     """The participant's robot stands still and the trial runs its whole time."""
 
-    def command(self, snapshot: Snapshot) -> HumanCommand:
+    def command(self, view: ParticipantView) -> HumanCommand:
         return HumanCommand()
 
-    def wants_to_rate(self, snapshot: Snapshot) -> bool:
+    def wants_to_rate(self, view: ParticipantView) -> bool:
         return False
 
 

@@ -1,10 +1,12 @@
 """The one trial loop: a `TrialStep` of the protocol run in a world, tick by tick.
 
 `TrialRun.start` begins the trial with the protocol and resets the world; each `tick()` steps the
-world with the driver's command, hands the snapshot to the protocol (`record_tick`, which ends
-the trial at the time limit) and ends it when the driver wants to rate and the protocol allows
-(`can_end_trial`). The headless runner calls `run_to_end`; the Textual console calls `tick()` for
-each world step its pacer says is due and draws `snapshot` in between.
+world with the driver's command (the driver is given the last snapshot's `participant_view()`:
+what a person at the console perceives, never the program robot's sensors), hands the snapshot
+to the protocol (`record_tick`, which ends the trial at the time limit) and ends it when the
+driver wants to rate and the protocol allows (`can_end_trial`). The headless runner calls
+`run_to_end`; the Textual console calls `tick()` for each world step its pacer says is due and
+draws `snapshot` in between.
 """
 
 from __future__ import annotations
@@ -86,13 +88,16 @@ class TrialRun:
         """One world step; False once the trial has ended (time limit or the driver)."""
         if self.ended:
             return False
-        self.snapshot = self.world.step(self.driver.command(self.snapshot))
+        self.snapshot = self.world.step(self.driver.command(self.snapshot.participant_view()))
         self.ticks += 1
         if self.on_step is not None:
             self.on_step()
         if not self.protocol.record_tick(self.snapshot):
             self.ended_by = ENDED_BY_TIME_LIMIT
-        elif self.driver.wants_to_rate(self.snapshot) and self.protocol.can_end_trial:
+        elif (
+            self.driver.wants_to_rate(self.snapshot.participant_view())
+            and self.protocol.can_end_trial
+        ):
             self.end()
         return not self.ended
 

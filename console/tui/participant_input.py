@@ -11,7 +11,7 @@ from textual.screen import Screen
 from console.input.drive import CHARGE_KEY, KeyDrive
 from console.input.gamepad import GamepadMapping, GamepadReader, human_command
 from console.tui.screens.trial_screen import TrialScreen
-from sim.types import HumanCommand, Snapshot
+from sim.types import HumanCommand, ParticipantView
 
 
 class PersonDriver:
@@ -30,11 +30,11 @@ class PersonDriver:
         lim = self.drive.limits
         return (lim.max_vx, lim.max_vy, lim.max_yaw_rate)
 
-    def command(self, snapshot: Snapshot) -> HumanCommand:
+    def command(self, view: ParticipantView) -> HumanCommand:
         """The command for the next control tick (a pending sound is used up)."""
         return self._with_stick(self.drive.command())
 
-    def wants_to_rate(self, snapshot: Snapshot) -> bool:
+    def wants_to_rate(self, view: ParticipantView) -> bool:
         return False
 
     def command_in_force(self) -> HumanCommand:

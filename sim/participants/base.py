@@ -2,10 +2,12 @@
 
 The protocol drives a participant through a session with these calls, in this order:
 
-1. `begin_trial(generation, trial)` when a trial starts (before its first snapshot);
-2. `command(snapshot)` at every control tick, to drive the participant's robot, and
-   `wants_to_rate(snapshot)` after each tick, until it says True or the protocol's time limit ends
-   the trial;
+1. `begin_trial(generation, trial)` when a trial starts (before its first view);
+2. `command(view)` at every control tick, to drive the participant's robot, and
+   `wants_to_rate(view)` after each tick, until it says True or the protocol's time limit ends
+   the trial. `view` is the last tick's `sim.types.ParticipantView`: what a person in the arena
+   perceives (both robots' poses, the program robot's head, eyes and battery, their own command,
+   contact through force feedback), never the program robot's sensors or Motor-Agent outputs;
 3. `rate(features)` once, with the trial's `sim.features.behaviour_features`: the rating in
    [0, 1]. This also closes the trial in the participant's memory (boredom, time on task);
 4. `answer(items)` when a questionnaire is due, between trials;
@@ -31,7 +33,7 @@ The plug-in contract (a lab's own participant, ``"package.module:Class"``):
 - the module must be importable by the console and by every worker process it starts
   (`simulate --workers`, `sweep`, a Dask cluster): install it in the console's environment or
   put its folder on PYTHONPATH for all of them; it is imported by name, never from a file path;
-- it imports nothing from `console` (it sees only `sim` data: snapshots, features, items).
+- it imports nothing from `console` (it sees only `sim` data: views, features, items).
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
-from sim.types import HumanCommand, Snapshot
+from sim.types import HumanCommand, ParticipantView
 
 
 class QuestionnaireItem(Protocol):
@@ -77,11 +79,11 @@ class SimulatedParticipant(ABC):
         return None
 
     @abstractmethod
-    def command(self, snapshot: Snapshot) -> HumanCommand:
-        """How the participant drives their robot at this control tick."""
+    def command(self, view: ParticipantView) -> HumanCommand:
+        """How the participant drives their robot at this control tick, from what they see."""
 
     @abstractmethod
-    def wants_to_rate(self, snapshot: Snapshot) -> bool:
+    def wants_to_rate(self, view: ParticipantView) -> bool:
         """Whether the participant has seen enough of this robot and wants to rate it now."""
 
     @abstractmethod

@@ -9,7 +9,7 @@ interaction happens:
 - tangential: circles the robot at `orbit_speed`, switching direction after exponentially
   distributed intervals (mean `orbit_switch_s`);
 - walls: pushed back inside `arena_half - wall_margin` (the arena's half-size is a style field,
-  since the snapshot does not carry it);
+  since the view does not carry it);
 - heading: turns to face the robot (proportional, limited to `max_yaw_rate`);
 - sound: presses the button at random (Poisson, `sound_rate` presses per second), holding it for
   `sound_hold_s`;
@@ -17,7 +17,8 @@ interaction happens:
   and fires the charging gun while facing it within `charge_aim` radians.
 
 Speeds are clipped to `max_speed` (the world clips again to its own limits). All randomness comes
-from the generator handed in, so the commands are a function of the snapshots and that stream.
+from the generator handed in, so the commands are a function of the views (`ParticipantView`:
+what the participant sees) and that stream.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import numpy as np
 
 from sim.angles import wrap_angle
 from sim.participants.params import PlainParams, non_negative
-from sim.types import HumanCommand, Snapshot
+from sim.types import HumanCommand, ParticipantView
 
 
 @dataclass(frozen=True)
@@ -90,10 +91,11 @@ class DrivingPolicy:
         draw = float(rng.exponential(1.0))
         return draw * mean if math.isfinite(mean) and mean > 0 else math.inf
 
-    def command(self, snapshot: Snapshot, rng: np.random.Generator) -> HumanCommand:
+    def command(self, view: ParticipantView, rng: np.random.Generator) -> HumanCommand:
+        """The command for the tick after `view`, drawing timers from `rng`."""
         s = self.style
-        me, it = snapshot.human, snapshot.robot
-        t = snapshot.t
+        me, it = view.human, view.robot
+        t = view.t
         if t >= self.next_switch_t:
             self.orbit_dir = -self.orbit_dir
             self.next_switch_t = t + self._interval(rng, s.orbit_switch_s)

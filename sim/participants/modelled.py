@@ -9,7 +9,7 @@ It combines the driving policy (`driving`), the rating model (`rating`) and the 
   policy with a stream derived from (seed, generation, trial) (so a re-run of the same trial drives
   the same way), and draws how long the participant will play: lognormal around `TRIAL_SECONDS`
   (sd of the log 0.3), shortened by up to 40 % as fatigue grows, at least 10 s.
-- `wants_to_rate(snapshot)` is True once the snapshot's time reaches that length.
+- `wants_to_rate(view)` is True once the view's time reaches that length.
 - `rate(features)` rates, then remembers the trial (boredom memory, time on task from
   `duration_s`, monotony, satisfaction).
 - `answer(items)` reads the fatigue model; it draws only from its own stream.
@@ -42,7 +42,7 @@ from sim.participants.randomness import (
     spawn_streams,
 )
 from sim.participants.rating import CUE_NAMES, RatingModel, cue_vector, logistic
-from sim.types import HumanCommand, Snapshot
+from sim.types import HumanCommand, ParticipantView
 
 STATE_VERSION = 1
 _STREAMS = ("rate", "drift", "trial", "answer", "traits")
@@ -117,11 +117,11 @@ class ModelledParticipant(SimulatedParticipant):
         key = (_DRIVE_KEY, generation + 1, trial + 1)
         return spawn_streams(self.seed, ("drive",), key=key)["drive"]
 
-    def command(self, snapshot: Snapshot) -> HumanCommand:
-        return self.policy.command(snapshot, self._drive_rng)
+    def command(self, view: ParticipantView) -> HumanCommand:
+        return self.policy.command(view, self._drive_rng)
 
-    def wants_to_rate(self, snapshot: Snapshot) -> bool:
-        return snapshot.t >= self.patience_s
+    def wants_to_rate(self, view: ParticipantView) -> bool:
+        return view.t >= self.patience_s
 
     @property
     def criteria(self) -> RatingModel:

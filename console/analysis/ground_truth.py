@@ -169,7 +169,7 @@ def rerun_scores(
                 )
                 snapshots = []
                 for _ in range(steps):
-                    snap = world.step(participant.command(snap))
+                    snap = world.step(participant.command(snap.participant_view()))
                     snapshots.append(snap)
                 score = participant.score(behaviour_features(snapshots))
                 scores[rank, k] = float("nan") if score is None else score

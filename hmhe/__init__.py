@@ -40,21 +40,20 @@ from hmhe.config import (
     EvolutionConfig,
 )
 from hmhe.estimation import estimate_fitness
+from hmhe.hybrid import HMHE
+from hmhe.plain_iec import PlainIEC
 from hmhe.record import GenerationRecord, gene_sd
 from hmhe.selection import (
     representative_coverage,
     representative_spread,
     select_representatives,
 )
-from hmhe.strategy import (
-    HMHE,
-    EvolutionStrategy,
-    PlainIEC,
-    make_strategy,
-    strategy_from_state_dict,
-)
+from hmhe.strategies import STRATEGIES, make_strategy, strategy_from_state_dict
+from hmhe.strategy import BehaviourPending, EvolutionStrategy
 
 __all__ = [
+    "STRATEGIES",
+    "BehaviourPending",
     "ESTIMATION_POOLS",
     "ESTIMATORS",
     "GENOME_LENGTH",

@@ -24,6 +24,16 @@ ESTIMATION_POOLS = ("generation", "archive")
 BOUND_HANDLING = ("reflect", "clip")
 SOM_INITS = ("pca", "random")
 CONDITIONS = ("hmhe", "iec")
+SPACES = ("genome", "behaviour")
+#: Estimators of `hmhe.behaviour.estimate_in_behaviour` (the default first).
+BEHAVIOUR_ESTIMATORS = ("gp", "ridge", "knn", "kernel")
+#: The options only HMHE reads; plain IEC runs with their defaults (`for_condition`).
+BEHAVIOUR_OPTIONS = (
+    "estimation_space",
+    "selection_space",
+    "behaviour_estimator",
+    "rating_half_life",
+)
 
 
 def hex_patch_size(radius: int) -> int:
@@ -81,6 +91,16 @@ class EvolutionConfig:
             without it and not with it can be credited to the ratings.
         shuffle_presentation: present the rated genes in a seeded random order (True), so that
             pool position (elites come first) or selection order cannot become an order effect.
+        estimation_space: "genome" (the paper's: estimates from distances between weight
+            vectors) or "behaviour" (from the behaviour features of background runs of every
+            gene, `hmhe.behaviour`, over the archive of all ratings; the console provides the
+            features through `EvolutionStrategy.observe_behaviour`).
+        selection_space: "genome" (the paper's) or "behaviour": `selection` runs over the
+            standardised behaviour features of the pool, so the rated robots are the most
+            different behaviours rather than the most different weight vectors.
+        behaviour_estimator: the estimator in behaviour space (`hmhe.behaviour`).
+        rating_half_life: in behaviour space, a rating `a` generations old weighs
+            0.5 ** (a / half_life) (criteria drift, paper §4); None weighs all alike.
     """
 
     pool_size: int = 35
@@ -111,6 +131,10 @@ class EvolutionConfig:
     trust_kappa: float = 0.0
     no_selection: bool = False
     shuffle_presentation: bool = True
+    estimation_space: str = "genome"
+    selection_space: str = "genome"
+    behaviour_estimator: str = "gp"
+    rating_half_life: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -122,14 +146,7 @@ class EvolutionConfig:
         for name in ("pool_size", "n_rated", "som_radius", "som_epochs", "knn_k"):
             value = getattr(self, name)
             _require(value >= 1, name, f"must be at least 1, got {value}")
-        for name in (
-            "som_sigma_start",
-            "som_sigma_end",
-            "idw_power",
-            "kernel_bandwidth",
-            "gp_length_scale",
-            "gp_noise",
-        ):
+        for name in _POSITIVE:
             value = getattr(self, name)
             _require(value is None or value > 0, name, f"must be > 0, got {value}")
         _require(
@@ -166,10 +183,10 @@ class EvolutionConfig:
         )
         _require(self.trust_kappa >= 0, "trust_kappa", f"must be >= 0, got {self.trust_kappa}")
         _require(
-            self.trust_kappa == 0 or self.estimator == "gp",
+            self.trust_kappa == 0 or self.estimator == "gp" or self.uses_behaviour,
             "trust_kappa",
-            f'needs estimator = "gp" (the only one with an uncertainty), '
-            f"got estimator {self.estimator!r}",
+            f'needs estimator = "gp" or estimation_space = "behaviour" (estimators with an '
+            f"uncertainty), got estimator {self.estimator!r}",
         )
         if self.selection == "som-corners":
             _require(
@@ -178,6 +195,11 @@ class EvolutionConfig:
                 f"a radius-{self.som_radius} patch has {hex_patch_size(self.som_radius)} neurons, "
                 f"fewer than n_rated ({self.n_rated})",
             )
+
+    @property
+    def uses_behaviour(self) -> bool:
+        """Whether a strategy of this config needs the pool's behaviour features each generation."""
+        return "behaviour" in (self.estimation_space, self.selection_space)
 
     @classmethod
     def iec(cls, **overrides: Any) -> EvolutionConfig:
@@ -188,12 +210,19 @@ class EvolutionConfig:
         """This config as the given condition runs it.
 
         "hmhe" returns the config unchanged. "iec" sets `pool_size = n_rated`: plain IEC rates
-        its whole pool, and the paper equalises the rating workload of the two conditions.
+        its whole pool, and the paper equalises the rating workload of the two conditions; the
+        behaviour-space options take their defaults (plain IEC estimates and selects nothing, so
+        its recorded config says so and it needs no background runs).
         """
         if condition == "hmhe":
             return self
         if condition == "iec":
-            return dataclasses.replace(self, pool_size=self.n_rated)
+            plain: dict[str, Any] = {
+                f.name: f.default for f in fields(self) if f.name in BEHAVIOUR_OPTIONS
+            }
+            if self.estimator != "gp":  # trust needs an uncertainty, which IEC has none of
+                plain["trust_kappa"] = 0.0
+            return dataclasses.replace(self, pool_size=self.n_rated, **plain)
         raise ValueError(f"condition: must be one of {', '.join(CONDITIONS)}, got {condition!r}")
 
     def to_dict(self) -> dict[str, Any]:
@@ -219,9 +248,27 @@ _CHOICES = {
     "estimator": ESTIMATORS,
     "estimation_pool": ESTIMATION_POOLS,
     "estimate_scale": ESTIMATE_SCALES,
+    "estimation_space": SPACES,
+    "selection_space": SPACES,
+    "behaviour_estimator": BEHAVIOUR_ESTIMATORS,
 }
 _INTS = {"pool_size", "n_rated", "crossover_points", "som_radius", "som_epochs", "knn_k"}
-_OPTIONAL_FLOATS = {"som_sigma_start", "kernel_bandwidth", "gp_length_scale", "gp_noise"}
+_OPTIONAL_FLOATS = {
+    "som_sigma_start",
+    "kernel_bandwidth",
+    "gp_length_scale",
+    "gp_noise",
+    "rating_half_life",
+}
+_POSITIVE = (
+    "som_sigma_start",
+    "som_sigma_end",
+    "idw_power",
+    "kernel_bandwidth",
+    "gp_length_scale",
+    "gp_noise",
+    "rating_half_life",
+)
 _BOOLS = {"shuffle_presentation", "no_selection"}
 
 

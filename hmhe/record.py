@@ -31,7 +31,12 @@ _ARRAYS = {
     "elite": np.bool_,
     "parent_a": np.int64,
     "parent_b": np.int64,
+    "features": np.float64,
+    "estimate_sd": np.float64,
 }
+# Fields a record of the paper's method leaves empty, and leaves out of `to_dict` then, so the
+# journals of genome-space sessions read as before.
+_OPTIONAL = ("features", "estimate_sd")
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,6 +62,10 @@ class GenerationRecord:
         representative_spread: mean pairwise distance between the rated genes (NaN for n = 1).
         representative_coverage: mean distance from each pool gene to its nearest rated gene
             (0 when all are rated).
+        features: (N, F) float, the behaviour features of the pool's background runs this
+            generation (in the strategy's `behaviour_names` order); (N, 0) when none were run.
+        estimate_sd: (N,) float, the estimator's uncertainty (SD) of each estimate; NaN for the
+            rated genes and for estimators that give none.
     """
 
     generation: int
@@ -73,8 +82,16 @@ class GenerationRecord:
     pool_gene_sd: float
     representative_spread: float
     representative_coverage: float
+    # None: filled in by __post_init__ (an empty (N, 0) array, an all-NaN (N,) array).
+    features: np.ndarray = None  # type: ignore[assignment]
+    estimate_sd: np.ndarray = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
+        n = len(np.asarray(self.fitness))
+        if self.features is None:
+            object.__setattr__(self, "features", np.empty((n, 0)))
+        if self.estimate_sd is None:
+            object.__setattr__(self, "estimate_sd", np.full(n, np.nan))
         for name, dtype in _ARRAYS.items():
             arr: np.ndarray = np.array(getattr(self, name), dtype=dtype)
             arr.flags.writeable = False
@@ -85,7 +102,11 @@ class GenerationRecord:
         out: dict[str, Any] = {}
         for f in fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, np.ndarray):
+            if f.name in _OPTIONAL and not np.isfinite(value).any():
+                continue  # empty features, or no SD: as a genome-space record has them
+            if f.name == "estimate_sd":
+                out[f.name] = [None if math.isnan(v) else v for v in value.tolist()]
+            elif isinstance(value, np.ndarray):
                 out[f.name] = value.tolist()
             elif isinstance(value, float):
                 out[f.name] = None if math.isnan(value) else value
@@ -100,14 +121,17 @@ class GenerationRecord:
         if unknown:
             raise ValueError(f"{unknown[0]}: not a generation record field")
         for f in fields(cls):
-            if f.name not in kwargs:
+            if f.name not in kwargs and f.name not in _OPTIONAL:
                 raise ValueError(f"{f.name}: missing from the generation record")
             if f.name not in _ARRAYS and f.name != "generation":
                 value = kwargs[f.name]
                 kwargs[f.name] = float("nan") if value is None else float(value)
-        kwargs["genes"] = np.asarray(kwargs["genes"], dtype=float).reshape(
-            len(kwargs["fitness"]), -1
-        )
+        n = len(kwargs["fitness"])
+        kwargs["genes"] = np.asarray(kwargs["genes"], dtype=float).reshape(n, -1)
+        if "features" in kwargs:
+            kwargs["features"] = np.asarray(kwargs["features"], dtype=float).reshape(n, -1)
+        if "estimate_sd" in kwargs:
+            kwargs["estimate_sd"] = [np.nan if v is None else v for v in kwargs["estimate_sd"]]
         return cls(**kwargs)
 
     def __eq__(self, other: object) -> bool:

@@ -20,16 +20,18 @@ import numpy as np
 
 from hmhe.breeding import breed
 from hmhe.config import GENOME_LENGTH, EvolutionConfig
-from hmhe.estimation import estimate_fitness, rescale_to_ratings
 from hmhe.record import GenerationRecord, gene_sd
-from hmhe.selection import representative_coverage, representative_spread, representatives
-from hmhe.surrogate import fit_kriging
+from hmhe.selection import representative_coverage, representative_spread
 
 STATE_FORMAT = "hmhe-strategy"
 STATE_VERSION = 1
 
 # Spawn-key purposes of the per-generation random streams.
 _INIT, _SELECT, _PRESENT, _BREED = 0, 1, 2, 3
+
+
+class BehaviourPending(ValueError):
+    """The step needs the pool's behaviour features, and none were observed this generation."""
 
 
 class EvolutionStrategy:
@@ -53,6 +55,8 @@ class EvolutionStrategy:
         self._parent_b = np.full(config.pool_size, -1, dtype=np.int64)
         self._history: list[GenerationRecord] = []
         self._asked: tuple[np.ndarray, np.ndarray] | None = None
+        self._behaviour: np.ndarray | None = None  # (N, F): this generation's pool, observed
+        self._behaviour_names: tuple[str, ...] = ()
 
     @classmethod
     def default_config(cls) -> EvolutionConfig:
@@ -65,9 +69,64 @@ class EvolutionStrategy:
         """(indices to rate in selection order, SOM node of every gene or -1)."""
         raise NotImplementedError
 
-    def _estimate(self, rated: np.ndarray, ratings: np.ndarray) -> np.ndarray:
-        """Fitness of the whole pool given this generation's ratings."""
+    def _estimate(self, rated: np.ndarray, ratings: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Fitness of the whole pool given this generation's ratings, and the SD of each
+        estimate (NaN for rated genes and for estimators without one)."""
         raise NotImplementedError
+
+    @property
+    def behaviour_names(self) -> tuple[str, ...]:
+        """The features `observe_behaviour` was given, in column order (empty before)."""
+        return self._behaviour_names
+
+    @property
+    def behaviour(self) -> np.ndarray | None:
+        """This generation's observed behaviour features (N, F), read-only, or None."""
+        if self._behaviour is None:
+            return None
+        view = self._behaviour.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def behaviour_due(self) -> bool:
+        """Whether the pool's behaviour features are needed this generation and not yet given
+        (always False for plain IEC and for the paper's genome-space HMHE)."""
+        return (
+            self.config.uses_behaviour
+            and self.condition == "hmhe"
+            and self._behaviour is None
+            and not self.config.no_selection
+        )
+
+    @property
+    def behaviour_before_ask(self) -> bool:
+        """Whether `ask` needs the features (selection in behaviour space), not only `tell`."""
+        return self.behaviour_due and self.config.selection_space == "behaviour"
+
+    def observe_behaviour(self, features: Any, names: Any) -> None:
+        """Give the behaviour features of this generation's pool: (N, F) finite floats, one
+        row per pool gene, columns named by `names` (the same names every generation).
+
+        The console runs every gene headless against a model of the participant and hands the
+        features in here; the strategy keeps them in its state (so a resume estimates alike)
+        and in the generation's record. Raises ValueError, changing nothing, on a bad shape,
+        non-finite values, changed names or a second call in one generation.
+        """
+        names = tuple(str(n) for n in names)
+        values = np.array(features, dtype=float)
+        if values.ndim != 2 or values.shape != (self.config.pool_size, len(names)):
+            raise ValueError(
+                f"features: expected shape ({self.config.pool_size}, {len(names)}) (pool, "
+                f"names), got {values.shape}"
+            )
+        if not len(names) or not np.isfinite(values).all():
+            raise ValueError("features: need at least one feature, all finite")
+        if self._behaviour_names and names != self._behaviour_names:
+            raise ValueError("names: differ from the features observed in earlier generations")
+        if self._behaviour is not None:
+            raise ValueError(f"features: already observed for generation {self._generation}")
+        self._behaviour, self._behaviour_names = values, names
 
     @property
     def seed(self) -> int:
@@ -94,6 +153,8 @@ class EvolutionStrategy:
     def ask(self) -> np.ndarray:
         """Pool indices to rate this generation, in presentation order (same until tell())."""
         if self._asked is None:
+            if self.behaviour_before_ask:
+                raise BehaviourPending("ask: selection in behaviour space needs the features")
             picks, nodes = self._select()
             if self.config.shuffle_presentation:
                 picks = self._rng(self._generation, _PRESENT).permutation(picks)
@@ -111,7 +172,9 @@ class EvolutionStrategy:
         asked = self._asked
         assert asked is not None  # ask() above made it
         nodes = asked[1]
-        fitness = self._estimate(rated, values)
+        if self.behaviour_due:
+            raise BehaviourPending("tell: estimation in behaviour space needs the features")
+        fitness, estimate_sd = self._estimate(rated, values)
         if self.config.no_selection:
             fitness = np.full(len(fitness), float(values.mean()))
         estimated = np.ones(len(fitness), dtype=bool)
@@ -134,6 +197,8 @@ class EvolutionStrategy:
             pool_gene_sd=gene_sd(self._population),
             representative_spread=representative_spread(self._population, rated),
             representative_coverage=representative_coverage(self._population, rated),
+            features=self._behaviour,  # type: ignore[arg-type]  # None: no features (N, 0)
+            estimate_sd=estimate_sd,
         )
         # Everything that can fail has run; commit the new state in one go.
         self._history.append(record)
@@ -141,6 +206,7 @@ class EvolutionStrategy:
         self._parent_a, self._parent_b = offspring.parent_a, offspring.parent_b
         self._generation += 1
         self._asked = None
+        self._behaviour = None
         return record
 
     def archive(self) -> tuple[np.ndarray, np.ndarray]:
@@ -150,6 +216,19 @@ class EvolutionStrategy:
         genes = np.concatenate([r.genes[r.rated] for r in self._history])
         ratings = np.concatenate([r.ratings for r in self._history])
         return genes, ratings
+
+    def behaviour_archive(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every gene rated in a generation with observed features: its features (m, F),
+        rating (m,) and generation (m,), oldest first."""
+        records = [r for r in self._history if r.features.shape[1]]
+        if not records:
+            width = len(self._behaviour_names)
+            return np.empty((0, width)), np.empty(0), np.empty(0, dtype=np.int64)
+        return (
+            np.concatenate([r.features[r.rated] for r in records]),
+            np.concatenate([r.ratings for r in records]),
+            np.concatenate([np.full(len(r.rated), r.generation) for r in records]),
+        )
 
     def state_dict(self, history_since: int = 0) -> dict[str, Any]:
         """Plain JSON-serialisable state; `from_state_dict` continues bit-identically.
@@ -176,7 +255,17 @@ class EvolutionStrategy:
             "asked": None
             if self._asked is None
             else {"rated": self._asked[0].tolist(), "som_node": self._asked[1].tolist()},
+            **self._behaviour_state(),
         }
+
+    def _behaviour_state(self) -> dict[str, Any]:
+        """The observed features, only where there are any (a genome-space state is as before)."""
+        out: dict[str, Any] = {}
+        if self._behaviour_names:
+            out["behaviour_names"] = list(self._behaviour_names)
+        if self._behaviour is not None:
+            out["behaviour"] = self._behaviour.tolist()
+        return out
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> EvolutionStrategy:
@@ -213,6 +302,9 @@ class EvolutionStrategy:
             ):
                 raise ValueError("asked: not n_rated distinct pool indices for this config")
             self._asked = (rated, nodes)
+        self._behaviour_names = tuple(str(n) for n in state.get("behaviour_names", ()))
+        if state.get("behaviour") is not None:
+            self.observe_behaviour(state["behaviour"], self._behaviour_names)
         return self
 
     def _rng(self, generation: int, purpose: int) -> np.random.Generator:
@@ -225,143 +317,6 @@ class EvolutionStrategy:
             f"{type(self).__name__}(pool_size={c.pool_size}, n_rated={c.n_rated}, "
             f"generation={self._generation}, seed={self._entropy})"
         )
-
-
-class HMHE(EvolutionStrategy):
-    """Human-Machine Hybrid Evaluation: rate `n_rated` representatives of a larger pool and
-    estimate the fitness of the rest (paper §2.2)."""
-
-    condition = "hmhe"
-
-    @classmethod
-    def default_config(cls) -> EvolutionConfig:
-        return EvolutionConfig()
-
-    def _select(self) -> tuple[np.ndarray, np.ndarray]:
-        c = self.config
-        return representatives(
-            self._population,
-            c.n_rated,
-            c.selection,
-            self._rng(self._generation, _SELECT),
-            radius=c.som_radius,
-            epochs=c.som_epochs,
-            sigma_start=c.som_sigma_start,  # None: train_som uses the radius
-            sigma_end=c.som_sigma_end,
-            init=c.som_init,
-        )
-
-    def _estimate(self, rated: np.ndarray, ratings: np.ndarray) -> np.ndarray:
-        c = self.config
-        pool_genes, pool_ratings = self._population[rated], ratings
-        if c.estimation_pool == "archive":
-            old_genes, old_ratings = self.archive()
-            pool_genes = np.concatenate([old_genes, pool_genes])
-            pool_ratings = np.concatenate([old_ratings, pool_ratings])
-        fitness = np.empty(c.pool_size)
-        unrated = np.setdiff1d(np.arange(c.pool_size), rated)
-        fitness[rated] = ratings
-        if unrated.size:
-            fitness[unrated] = self._estimate_unrated(
-                self._population[unrated], pool_genes, pool_ratings, ratings
-            )
-        return fitness
-
-    def _estimate_unrated(
-        self,
-        genes: np.ndarray,
-        pool_genes: np.ndarray,
-        pool_ratings: np.ndarray,
-        ratings: np.ndarray,
-    ) -> np.ndarray:
-        """Breeding fitness of unrated `genes`: estimate, then `estimate_scale`, then trust.
-
-        Trust (`trust_kappa` > 0, "gp" only) subtracts κ times the surrogate's SD, scaled by
-        the same stretch as the estimates when they are rescaled; "gp" fitness is clipped to
-        [0, 1] (roulette needs it non-negative).
-        """
-        c = self.config
-        if c.estimator == "gp":
-            model = fit_kriging(
-                pool_genes, pool_ratings, length_scale=c.gp_length_scale, noise=c.gp_noise
-            )
-            mean, sd = model.predict(genes)
-        else:
-            mean = estimate_fitness(
-                genes,
-                pool_genes,
-                pool_ratings,
-                c.estimator,
-                power=c.idw_power,
-                k=c.knn_k,
-                bandwidth=c.kernel_bandwidth,
-            )
-            sd = np.zeros(len(genes))
-        if c.estimate_scale == "ratings":
-            spread = mean.std()
-            stretch = ratings.std() / spread if spread > 0 and len(mean) > 1 else 1.0
-            mean, sd = rescale_to_ratings(mean, ratings), sd * stretch
-        if c.estimator == "gp":  # kriging can overshoot the rating scale a little
-            trusted: np.ndarray = np.clip(mean - c.trust_kappa * sd, 0.0, 1.0)
-            return trusted
-        return mean
-
-
-class PlainIEC(EvolutionStrategy):
-    """Plain interactive EC: every gene of the pool is rated (paper §3, the control condition).
-
-    The pool must equal `n_rated` (default 7, `EvolutionConfig.iec()`); a config with a larger
-    pool is refused rather than silently shrunk, so the recorded config is the one that ran.
-    `make_strategy("iec", config)` derives the plain-IEC config with `config.for_condition`.
-    """
-
-    condition = "iec"
-
-    @classmethod
-    def default_config(cls) -> EvolutionConfig:
-        return EvolutionConfig.iec()
-
-    def _check_config(self, config: EvolutionConfig) -> None:
-        if config.pool_size != config.n_rated:
-            raise ValueError(
-                f"pool_size: plain IEC rates its whole pool, so it must equal n_rated "
-                f"({config.n_rated}), got {config.pool_size}; use config.for_condition('iec')"
-            )
-
-    def _select(self) -> tuple[np.ndarray, np.ndarray]:
-        n = self.config.pool_size
-        return np.arange(n, dtype=np.int64), np.full(n, -1, dtype=np.int64)
-
-    def _estimate(self, rated: np.ndarray, ratings: np.ndarray) -> np.ndarray:
-        fitness = np.empty(self.config.pool_size)
-        fitness[rated] = ratings
-        return fitness
-
-
-STRATEGIES: dict[str, type[EvolutionStrategy]] = {"hmhe": HMHE, "iec": PlainIEC}
-
-
-def make_strategy(
-    condition: str, config: EvolutionConfig | None = None, seed: int | None = None
-) -> EvolutionStrategy:
-    """The strategy of a session's condition: "hmhe" or "iec".
-
-    One config serves both conditions: for "iec" its pool is set to `n_rated` (equal rating
-    workload, as in the paper). The strategy's `.config` is the one that actually runs.
-    """
-    if condition not in STRATEGIES:
-        raise ValueError(f"condition: must be one of {', '.join(STRATEGIES)}, got {condition!r}")
-    cls = STRATEGIES[condition]
-    config = cls.default_config() if config is None else config.for_condition(condition)
-    return cls(config, seed=seed)
-
-
-def strategy_from_state_dict(state: dict[str, Any]) -> EvolutionStrategy:
-    """Rebuild whichever strategy `state` holds."""
-    condition = state.get("condition") if isinstance(state, dict) else None
-    if condition not in STRATEGIES:
-        raise ValueError(f"state: unknown condition {condition!r}")
-    return STRATEGIES[condition].from_state_dict(state)
 
 
 def _entropy(seed: int | None) -> int:

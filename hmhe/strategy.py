@@ -101,8 +101,17 @@ class EvolutionStrategy:
 
     @property
     def behaviour_before_ask(self) -> bool:
-        """Whether `ask` needs the features (selection in behaviour space), not only `tell`."""
-        return self.behaviour_due and self.config.selection_space == "behaviour"
+        """Whether `ask` needs the features (selection in behaviour space), not only `tell`.
+
+        Not in the first generation: its pool is uniform noise, alike in every space, and no
+        trial has been played yet to fit a partner to, so it is selected over weight vectors
+        and its background runs go on while its trials are played (no wait before the
+        session's first trial, which plain IEC would not have)."""
+        return (
+            self.behaviour_due
+            and self.config.selection_space == "behaviour"
+            and self._generation > 0
+        )
 
     def observe_behaviour(self, features: Any, names: Any) -> None:
         """Give the behaviour features of this generation's pool: (N, F) finite floats, one

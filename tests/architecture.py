@@ -27,6 +27,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
         {"console.config"},
         {"console.store", "console.render"},
         {"console.input", "console.protocol", "console.plan"},
+        {"console.behaviour"},
         {"console.export", "console.live", "console.run"},
         {"console.lineage", "console.sweep"},
         {"console.analysis"},

@@ -44,6 +44,7 @@ def test_example_documents_every_key_with_a_valid_value() -> None:
         ("world", defaults.world),
         ("protocol", defaults.protocol),
         ("questionnaire", defaults.questionnaire),
+        ("behaviour", defaults.behaviour),
     ):
         documented = set(data[section])
         missing = {f.name for f in dataclasses.fields(obj)} - documented

@@ -37,7 +37,8 @@ async def _session_exit_text(data: Path, condition: str, complete: bool) -> tupl
                 await pilot.pause()
                 await pilot.press("enter", key, "enter")
             assert isinstance(app.screen, TransitionScreen)
-            await pilot.press("enter")
+            advance_frames(app, clock, 4.1)  # the config's floor: no key shortens it
+            await pilot.pause()
             while isinstance(app.screen, QuestionnaireScreen):
                 await pilot.press("5", "enter")
             assert isinstance(app.screen, SummaryScreen)

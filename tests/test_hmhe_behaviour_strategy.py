@@ -55,6 +55,11 @@ def test_estimation_in_behaviour_needs_features_and_uses_them() -> None:
 def test_selection_in_behaviour_waits_for_features_and_spreads_them() -> None:
     config = EvolutionConfig(selection_space="behaviour", selection="maximin")
     s = make_strategy("hmhe", config, seed=2)
+    assert not s.behaviour_before_ask  # the first generation is selected over weight vectors
+    first = s.ask()
+    s.observe_behaviour(_features(np.asarray(s.population)), NAMES)
+    assert np.array_equal(s.ask(), first)  # features seen after the ask do not change it
+    s.tell(np.full(7, 0.5))
     assert s.behaviour_before_ask
     with pytest.raises(BehaviourPending):
         s.ask()
@@ -62,18 +67,23 @@ def test_selection_in_behaviour_waits_for_features_and_spreads_them() -> None:
     s.observe_behaviour(f, NAMES)
     picks = s.ask()
     z = standardise(f)[0]
-    genome = make_strategy("hmhe", EvolutionConfig(selection="maximin"), seed=2).ask()
+    genome = make_strategy("hmhe", EvolutionConfig(selection="maximin"), seed=2)
+    genome.tell(np.full(7, 0.5))  # the same second pool, selected over weight vectors
+    assert np.array_equal(genome.population, s.population)
+    genome_picks = genome.ask()
 
     def spread(idx: np.ndarray) -> float:
         d = np.linalg.norm(z[idx][:, None] - z[idx][None], axis=-1)
         return float(d[np.triu_indices(len(idx), 1)].min())
 
-    assert spread(picks) > spread(genome)
+    assert spread(picks) > spread(genome_picks)
 
 
 def test_state_round_trip_keeps_observed_features_and_continues_bit_identically() -> None:
     config = EvolutionConfig(estimation_space="behaviour", selection_space="behaviour")
     a = make_strategy("hmhe", config, seed=3)
+    a.observe_behaviour(_features(np.asarray(a.population)), NAMES)
+    a.tell(np.full(7, 0.5))
     a.observe_behaviour(_features(np.asarray(a.population)), NAMES)
     b = strategy_from_state_dict(a.state_dict())
     assert np.array_equal(a.ask(), b.ask())

@@ -150,7 +150,9 @@ async def test_a_whole_session_from_the_start_screen(tmp_path: Path) -> None:
             await run_frames(app, pilot, 0.4, clock)
             await pilot.press("enter", key, "enter")
         assert isinstance(app.screen, TransitionScreen)
-        await pilot.press("enter")
+        await pilot.press("enter")  # no key shortens it: it lasts the same in every condition
+        assert isinstance(app.screen, TransitionScreen)
+        await run_frames(app, pilot, 2.1, clock)
         await answer_questionnaire(app, pilot, "2")
         assert isinstance(app.screen, SummaryScreen)
         assert proto.status == "complete"

@@ -246,7 +246,7 @@ async def test_every_participant_screen_reads_the_same_in_both_conditions(tmp_pa
     says = {
         "TrialScreen": "The next robot comes in a moment",
         "ReadyScreen": "The next robot comes in a moment",
-        "QuestionnaireScreen": "A short questionnaire comes next",
+        "QuestionnaireScreen": "A short questionnaire comes in a moment",
         "SummaryScreen": "That was the last robot of this session",
     }
     nexts = [

@@ -66,7 +66,7 @@ async def play_until(pilot, done) -> None:
         elif isinstance(screen, QuestionnaireScreen):
             await pilot.press("4", "enter")
         elif isinstance(screen, TransitionScreen):
-            await pilot.press("enter")
+            frames(app, 60.1)  # its floor (transition_s): no key shortens it
         await pilot.pause()
     raise AssertionError("the session did not reach the wanted screen")
 

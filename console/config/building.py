@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import Any
 
+from console.config.behaviour import BehaviourConfig
 from console.config.sections import ProtocolConfig, QuestionnaireConfig
 from console.config.values import MAX_MAGNITUDE, ConfigError, too_large
 
@@ -70,8 +71,14 @@ def core_config(section: str, data: Mapping[str, Any]) -> Any:
 def build_section(section: str, data: Mapping[str, Any]) -> Any:
     if section in ("evolution", "world", "display"):
         return core_config(section, data)
-    cls = ProtocolConfig if section == "protocol" else QuestionnaireConfig
-    return _section_dataclass(cls, data, section)
+    return _section_dataclass(_CONSOLE_SECTIONS[section], data, section)
+
+
+_CONSOLE_SECTIONS: dict[str, type] = {
+    "protocol": ProtocolConfig,
+    "questionnaire": QuestionnaireConfig,
+    "behaviour": BehaviourConfig,
+}
 
 
 def section_problems(section: str, data: Mapping[str, Any]) -> list[str]:

@@ -6,13 +6,21 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from console.config.behaviour import BehaviourConfig
 from console.config.building import build_section, core_config, section_problems
 from console.config.sections import ProtocolConfig, QuestionnaireConfig
 from console.config.values import ConfigError
 from console.errors import ConsoleError
 
 CONDITIONS: tuple[str, ...] = ("hmhe", "iec")
-SECTIONS: tuple[str, ...] = ("evolution", "world", "protocol", "questionnaire", "display")
+SECTIONS: tuple[str, ...] = (
+    "evolution",
+    "world",
+    "protocol",
+    "questionnaire",
+    "display",
+    "behaviour",
+)
 
 
 @dataclass(frozen=True)
@@ -24,6 +32,7 @@ class ExperimentConfig:
     protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
     questionnaire: QuestionnaireConfig = field(default_factory=QuestionnaireConfig)
     display: Any = None  # console.display.DisplayConfig
+    behaviour: BehaviourConfig = field(default_factory=BehaviourConfig)
 
     def __post_init__(self) -> None:
         if self.display is None:
@@ -70,6 +79,7 @@ class ExperimentConfig:
             "protocol": asdict(self.protocol),
             "questionnaire": asdict(self.questionnaire),
             "display": self.display.to_dict(),
+            "behaviour": asdict(self.behaviour),
         }
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> ExperimentConfig:

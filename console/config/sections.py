@@ -34,6 +34,10 @@ class ProtocolConfig:
         by default: it invites the participant to steer the ratings rather than report them.
     telemetry: stream every control tick of every trial to `telemetry/` (Snapshot.flat() rows).
     telemetry_row_group: ticks buffered in memory before they are written out (memory bound).
+    transition_seconds: the screen between generations stays at least this long, in every
+        condition alike (0..60): HMHE in behaviour space may wait there for its background
+        runs, and a participant must not tell the conditions apart by waiting times. Set it
+        above the longest wait `bench/bench_behaviour.py` measures for the config.
     """
 
     generations: int = 10
@@ -45,6 +49,7 @@ class ProtocolConfig:
     feedback: bool = False
     telemetry: bool = True
     telemetry_row_group: int = 1024
+    transition_seconds: float = 4.0
 
     def __post_init__(self) -> None:
         p = "protocol."
@@ -84,6 +89,8 @@ class ProtocolConfig:
             p + "telemetry_row_group",
             "must be >= 16",
         )
+        t = number(self.transition_seconds, p + "transition_seconds")
+        require(0 <= t <= 60, p + "transition_seconds", "must be between 0 and 60")
 
     @property
     def min_trial_s(self) -> float:

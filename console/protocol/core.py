@@ -23,16 +23,20 @@ from console.protocol.state import SessionState, StrategyFactory
 from console.protocol.steps import (
     STATUS_COMPLETE,
     STATUS_RUNNING,
+    BehaviourRequest,
+    BehaviourWait,
     Clock,
     ProtocolError,
     SessionDone,
     Step,
     TrialStep,
+    behaviour_step_id,
     trial_step_id,
 )
 from console.seeds import derive_seed
 from console.store import SessionStore, iso_time
 from console.store.tables import SessionTables
+from console.store.telemetry import key_of, telemetry_files
 from hmhe import EvolutionStrategy, GenerationRecord
 
 
@@ -145,7 +149,45 @@ class ProtocolCore:
             return moment.recording.step
         if self._practice_due:
             return self._practice_step()
+        if state.behaviour_wait:
+            request = self.behaviour_request()
+            assert request is not None  # behaviour_wait: the features are due
+            return BehaviourWait(self.generation, request, ending=state.generation_rated)
         return self._trial_step()
+
+    def behaviour_request(self) -> BehaviourRequest | None:
+        """The runs due now (the same request until `submit_behaviour`), or None."""
+        state = self._state
+        strategy = state.the_strategy
+        g = self.generation
+        if g >= self.n_generations or not strategy.behaviour_due:
+            return None
+        b = self.config.behaviour
+        pool = np.array(strategy.population, dtype=float)
+        seeds = tuple(
+            tuple(derive_seed(self.seed, "behaviour", g, i, r) for r in range(b.runs))
+            for i in range(len(pool))
+        )
+        return BehaviourRequest(
+            generation=g,
+            genes=pool,
+            world_config=self.config.world,
+            seconds=float(b.trial_seconds),
+            partner=b.partner,
+            seeds=seeds,
+            traces=self._traces_before(g),
+            step_id=behaviour_step_id(g),
+        )
+
+    def _traces_before(self, generation: int) -> tuple[str, ...]:
+        """Published telemetry of the rated trials of earlier generations, in play order."""
+        good, _damaged = telemetry_files(self.session_dir)
+        keep = []
+        for path in good:
+            key = key_of(path)
+            if key is not None and int(key[1:4]) < generation:
+                keep.append(str(path))
+        return tuple(keep)
 
     @property
     def _practice_due(self) -> bool:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from console.protocol.behaviour_rules import BehaviourRules
 from console.protocol.moment import PendingRating, Prompt
 from console.protocol.steps import (
     STATUS_ABORTED,
@@ -13,11 +14,10 @@ from console.protocol.steps import (
     RatingStep,
     RefusedAction,
 )
-from console.protocol.trial_rules import TrialRules
 from console.store import StoreError, iso_time
 
 
-class Interruptions(TrialRules):
+class Interruptions(BehaviourRules):
     """Pauses, retractions and stops: their part of `ExperimentProtocol`."""
 
     def pause(self, reason: str = "experimenter") -> None:

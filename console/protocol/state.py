@@ -106,6 +106,17 @@ class SessionState:
         return self.begun is not None and not self.begun.ended
 
     @property
+    def behaviour_wait(self) -> bool:
+        """The session waits for the pool's behaviour features: before the generation's first
+        trial (selection needs them) or after its last rating (estimation does)."""
+        strategy = self.the_strategy
+        return (
+            strategy.generation < self.n_generations
+            and strategy.behaviour_due
+            and (not len(self.asked) or self.generation_rated)
+        )
+
+    @property
     def generation_rated(self) -> bool:
         """Every trial asked this generation is rated (the strategy is told next)."""
         return bool(len(self.asked)) and len(self.ratings) == len(self.asked)
@@ -135,7 +146,7 @@ class SessionState:
     def _next_generation(self) -> None:
         """The generation now in progress is asked for, or after the last nothing is."""
         strategy = self.the_strategy
-        if strategy.generation < self.n_generations:
+        if strategy.generation < self.n_generations and not strategy.behaviour_before_ask:
             self.asked = np.asarray(strategy.ask(), dtype=int)
         else:
             self.asked = np.zeros(0, dtype=int)
@@ -152,6 +163,14 @@ class SessionState:
         due = self.config.questionnaire.due_after(g, self.n_generations)
         self.questionnaire_due = g if due else None
         self._next_generation()
+
+    def _behaviour_observed(self, record: Mapping[str, Any]) -> None:
+        """The pool's features: the strategy keeps them; a selection that waited for them is
+        made now."""
+        strategy = self.the_strategy
+        strategy.observe_behaviour(record["features"], record["names"])
+        if not len(self.asked):
+            self._next_generation()
 
     def _trial_started(self, record: Mapping[str, Any]) -> None:
         self.begun = BegunTrial(int(record["generation"]), int(record["trial"]))
@@ -262,6 +281,7 @@ _Fold = Callable[[SessionState, Mapping[str, Any]], None]
 _FOLDS: dict[str, _Fold] = {
     "session_started": SessionState._session_started,
     "generation_completed": SessionState._generation_completed,
+    "behaviour_observed": SessionState._behaviour_observed,
     "trial_started": SessionState._trial_started,
     "practice_started": SessionState._practice_started,
     "trial_ended": SessionState._trial_ended,

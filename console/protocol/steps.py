@@ -149,6 +149,38 @@ class ComparisonStep:
 
 
 @dataclass(frozen=True)
+class BehaviourRequest:
+    """Run every gene of this generation's pool headless against a partner model and give
+    back its behaviour features (`submit_behaviour`): what HMHE in behaviour space estimates
+    and selects with. A front end starts it in the background as soon as it is offered.
+
+    seeds[i][r] is the world seed of gene i's r-th run; `traces` are the session's published
+    telemetry files of the trials played before this generation (what the partner model may
+    be fitted to: a person's commands and poses, nothing else).
+    """
+
+    generation: int
+    genes: np.ndarray  # (N, 28) the pool, in pool order
+    world_config: Any  # sim.WorldConfig
+    seconds: float  # simulated seconds of one run
+    partner: str  # the partner model's kind (console.config.behaviour.PARTNERS)
+    seeds: tuple[tuple[int, ...], ...]
+    traces: tuple[str, ...]
+    step_id: str = ""
+
+
+@dataclass(frozen=True)
+class BehaviourWait:
+    """Nothing for the participant to do until the pool's background runs are in: the
+    generation's first trial needs them (selection in behaviour space) or its end does
+    (estimation). A front end keeps showing its between-generations screen meanwhile."""
+
+    generation: int
+    request: BehaviourRequest
+    ending: bool = False  # the generation is rated: its end (tell) waits, not its first trial
+
+
+@dataclass(frozen=True)
 class SessionDone:
     """Nothing left to do: the session is complete."""
 
@@ -156,4 +188,8 @@ class SessionDone:
     generations: int
 
 
-Step = TrialStep | RatingStep | QuestionnaireStep | ComparisonStep | SessionDone
+Step = TrialStep | RatingStep | QuestionnaireStep | ComparisonStep | BehaviourWait | SessionDone
+
+
+def behaviour_step_id(generation: int) -> str:
+    return f"g{generation}/behaviour"

@@ -230,13 +230,15 @@ class TrialRules(QuestionnaireRules):
         """Tell the strategy the generation's ratings, journal what it became, then the
         questionnaire if one is due after it, the tables, and after the last the end."""
         state = self._state
+        if state.the_strategy.behaviour_due:
+            return  # the pool's features come first (`submit_behaviour` ends the generation)
         g = state.generation
         # `tell` breeds in place (with the strategy's per-generation seeded RNG), so a copy is
         # told: the record gets its state, and applying the record installs that strategy, the
         # one a replay of the record rebuilds. The state itself changes only in `apply`.
         told = copy.deepcopy(state.the_strategy)
         told.tell(np.asarray(state.ratings, dtype=float))
-        if told.generation < self.n_generations:
+        if told.generation < self.n_generations and not told.behaviour_before_ask:
             told.ask()  # the next selection goes in the journalled state
         self._journal(
             "generation_completed", generation=g, **strategy_fields(told, len(state.history))

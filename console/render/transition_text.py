@@ -9,14 +9,17 @@ from __future__ import annotations
 
 from typing import Any
 
-NEXT_ROBOT = "The next robot comes in a moment (enter: now)."
-NEXT_QUESTIONNAIRE = "A short questionnaire comes next (enter: now)."
-SESSION_END = "That was the last robot of this session (enter: go on)."
+# No key shortens the screen: it lasts `protocol.transition_seconds` in every condition (and
+# longer only while HMHE's background runs finish, which a floor set high enough never shows).
+NEXT_ROBOT = "The next robot comes in a moment."
+NEXT_QUESTIONNAIRE = "A short questionnaire comes in a moment."
+SESSION_END = "That was the last robot of this session."
 
 
 def describe_generation(record: Any, n_generations: int, feedback: bool = False) -> str:
     """What the participant is told at the end of generation `record.generation` (a
-    `GenerationRecord`); the same words in every condition."""
+    `GenerationRecord`, or anything with its `generation` and `ratings`); the same words in
+    every condition."""
     g = int(record.generation) + 1
     ratings = [float(r) for r in record.ratings]
     lines = [f"Generation {g} of {n_generations} is complete."]

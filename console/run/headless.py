@@ -27,11 +27,14 @@ from pathlib import Path
 from typing import Any
 
 import sim
+from console.behaviour.keeper import BehaviourKeeper
+from console.behaviour.runner import InlineRunner
 from console.config import ExperimentConfig, check_condition
 from console.errors import ConsoleError
 from console.ids import check_participant_id
 from console.protocol import (
     STATUS_COMPLETE,
+    BehaviourWait,
     ComparisonStep,
     ExperimentProtocol,
     QuestionnaireStep,
@@ -196,13 +199,18 @@ def _run_steps(
     """Every step due until the session is done or `stop` (then interrupted); the ticks
     stepped. Simulated time: the clock moves one control interval per world tick."""
     ticks = 0
+    # Background runs of the pool, when the config wants them: here when the protocol waits for
+    # them (nothing else runs meanwhile; the features are those a background process gives).
+    behaviour = BehaviourKeeper(InlineRunner())
     with sim.World(proto.config.world, seed=proto.seed) as world:
         dt = world.control_dt
         while not stop:
             step = proto.next_step()
             if isinstance(step, SessionDone):
                 return ticks
-            if isinstance(step, TrialStep):
+            if isinstance(step, BehaviourWait):
+                behaviour.poll(proto, wait=True)
+            elif isinstance(step, TrialStep):
                 run = TrialRun.start(
                     proto, world, step, player.driver_for(step), on_step=lambda: clock.advance(dt)
                 )

@@ -3,6 +3,7 @@ rows share (a questionnaire item's category, a slider's first move)."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -36,6 +37,28 @@ def individual_rows(history: Sequence[Any]) -> list[dict[str, Any]]:
                 parent_b=int(rec.parent_b[i]),
             )
             rows.append(row)
+    return rows
+
+
+def behaviour_rows(rec: Any, observed: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """One row per gene of a generation whose pool was run in the background: the features
+    its `behaviour_observed` record gave, and the estimator's SD from the generation's record."""
+    names = [str(n) for n in observed["names"]]
+    partner = dict(observed.get("partner") or {})
+    common = {
+        "generation": int(rec.generation),
+        "partner": str(partner.get("kind", "")),
+        "partner_json": json.dumps(partner, sort_keys=True),
+        "runs": int(observed["runs"]),
+        "run_seconds": float(observed["seconds"]),
+        "traces": int(observed["traces"]),
+        "cpu_s": optional_float(observed.get("cpu_s")),
+    }
+    rows = []
+    for i, (values, sd) in enumerate(zip(rec.features, rec.estimate_sd, strict=True)):
+        row = {**common, "individual": i, "estimate_sd": _nan_to_none(float(sd))}
+        row.update({n: float(v) for n, v in zip(names, values, strict=True)})
+        rows.append(row)
     return rows
 
 

@@ -35,6 +35,13 @@ slider        one row per change of a confirmed slider: prompt (rating | item), 
               appeared), value, key (the key that moved it; "start" is the random first place,
               see console.tui.widgets.slider), confirmed_at (the answer it led to). Empty for
               simulated participants.
+behaviour     one row per gene per generation whose pool was run in the background (HMHE in
+              behaviour space; empty otherwise): individual, estimate_sd (the estimator's SD
+              of an estimated gene, null for rated ones), partner (the partner model's kind),
+              partner_json (its fitted parameters), runs (background runs per gene),
+              run_seconds (simulated seconds of each), traces (played trials the partner was
+              fitted to), cpu_s (CPU seconds of the generation's runs), then the features of
+              the runs (mean over runs) in sim.FEATURE_NAMES order, null for those not used.
 telemetry     see console.store.telemetry.
 """
 
@@ -127,6 +134,18 @@ _EVENT_COLUMNS: list[tuple[str, pa.DataType]] = [
 ]
 
 
+_BEHAVIOUR_COLUMNS: list[tuple[str, pa.DataType]] = [
+    ("individual", pa.int64()),
+    ("estimate_sd", pa.float64()),
+    ("partner", pa.string()),
+    ("partner_json", pa.string()),
+    ("runs", pa.int64()),
+    ("run_seconds", pa.float64()),
+    ("traces", pa.int64()),
+    ("cpu_s", pa.float64()),
+]
+
+
 def feature_names() -> tuple[str, ...]:
     from sim.features import FEATURE_NAMES
 
@@ -145,6 +164,7 @@ def schema(table: str) -> pa.Schema:
         "questionnaire": lambda: _QUESTIONNAIRE_COLUMNS,
         "events": lambda: _EVENT_COLUMNS,
         "slider": lambda: _SLIDER_COLUMNS,
+        "behaviour": lambda: _BEHAVIOUR_COLUMNS + [(n, pa.float64()) for n in feature_names()],
     }[table]()
     return pa.schema([pa.field(n, t) for n, t in KEYS + body])
 
@@ -156,6 +176,7 @@ TABLES: tuple[str, ...] = (
     "questionnaire",
     "events",
     "slider",
+    "behaviour",
 )
 
 

@@ -10,6 +10,7 @@ from typing import Any
 import pyarrow as pa
 
 from console.store.rows import (
+    behaviour_rows,
     category_of,
     first_move_s,
     generation_rows,
@@ -110,6 +111,8 @@ class SessionTables:
         self.generations: list[dict[str, Any]] = []  # one per history record
         self._retracted: set[tuple[int, int]] = set()  # trials awaiting their new rating
         self.slider: list[dict[str, Any]] = []  # one per change of a confirmed slider
+        self.behaviour: list[dict[str, Any]] = []  # one per gene of a run pool, once told
+        self._observed: dict[int, Mapping[str, Any]] = {}  # generation -> behaviour_observed
 
     def apply(self, record: Mapping[str, Any]) -> None:
         """The rows one journal record makes (none for most kinds)."""
@@ -149,6 +152,8 @@ class SessionTables:
             self.retracted(record)
         elif kind in ("pause", "resume"):
             self.pause_event(record)
+        elif kind == "behaviour_observed":
+            self._observed[int(record["generation"])] = record
         elif kind == "session_completed":
             g = self.n_generations - 1
             self.event(g, None, None, "session_completed", None, None, record["at"])
@@ -325,6 +330,10 @@ class SessionTables:
         new = [GenerationRecord.from_dict(dict(r)) for r in added]
         self.individuals += individual_rows(new)
         self.generations += generation_rows(new)
+        for rec in new:
+            observed = self._observed.get(int(rec.generation))
+            if observed is not None and rec.features.shape[1]:
+                self.behaviour += behaviour_rows(rec, observed)
 
     def by_table(self) -> dict[str, list[dict[str, Any]]]:
         """Every table's rows, by the store's table names."""
@@ -335,4 +344,5 @@ class SessionTables:
             "questionnaire": self.answers,
             "events": self.events,
             "slider": self.slider,
+            "behaviour": self.behaviour,
         }

@@ -20,7 +20,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from textual import events
 from textual.binding import Binding
 from textual.screen import Screen
 
@@ -28,6 +27,7 @@ from console.input.drive import DriveLimits, KeyDrive
 from console.input.gamepad import GamepadMapping, GamepadReader
 from console.live.link import SessionLink
 from console.protocol import (
+    BehaviourWait,
     ComparisonStep,
     ExperimentProtocol,
     QuestionnaireStep,
@@ -43,8 +43,10 @@ from console.run.schedule import Schedule
 from console.run.signals import StopRequest
 from console.run.trial_run import World
 from console.run.worlds import WorldFactory, WorldKeeper, build_sim_world
+from console.tui.background_runs import BackgroundRuns, GenerationSoFar, transition_record
 from console.tui.demo_pilot import DemoPilot
 from console.tui.experimenter_desk import ExperimenterDesk
+from console.tui.input_gate import InputGate
 from console.tui.participant_input import PersonDriver
 from console.tui.pausing import MIN_COLS, MIN_ROWS
 from console.tui.screens.comparison_screen import ComparisonScreen
@@ -64,11 +66,9 @@ __all__ = ["ConsoleApp", "DemoSettings", "create_app", "describe_exit"]
 __all__ += ["describe_exit_for_experimenter"]
 
 Clock = Callable[[], float]
-# The experimenter's keys (the app's priority bindings): never held back by a screen's settle time.
-EXPERIMENTER_KEYS = frozenset({"ctrl+p", "ctrl+x", "ctrl+q", "f1"})
 
 
-class ConsoleApp(OpeningApp):
+class ConsoleApp(InputGate, OpeningApp):
     """The console. Build it with `create_app`.
 
     data_dir: the session store (DATA). protocol: an open session to run now, or None for the
@@ -107,7 +107,7 @@ class ConsoleApp(OpeningApp):
         fps: float = 25.0,
         gamepad: GamepadReader | None = None,
         mapping: GamepadMapping | None = None,
-        transition_s: float = 4.0,
+        transition_s: float | None = None,
         stop: StopRequest | None = None,
         min_size: tuple[int, int] = (MIN_COLS, MIN_ROWS),
         caps: TerminalCaps | None = None,
@@ -136,6 +136,7 @@ class ConsoleApp(OpeningApp):
         self._last_frame = clock()
         self.exit_note = ""
         self.link: SessionLink | None = None  # the open session's link to the monitor
+        self.background: BackgroundRuns | None = None  # the session's behaviour runs
 
     def on_mount(self) -> None:
         self.set_interval(1.0 / self.fps, self.frame)
@@ -161,14 +162,25 @@ class ConsoleApp(OpeningApp):
         if self.link is not None:
             self.link.close()
             self.link = None
+        if self.background is not None:
+            self.background.close()
 
     def finish(self) -> None:
         """Close the console after the summary."""
         self.exit(0)
 
+    @property
+    def transition_seconds(self) -> float:
+        """How long the screen between generations stays at least (the config's floor unless
+        the app was built with `transition_s`)."""
+        if self.transition_s is not None or self.protocol is None:
+            return float(self.transition_s or 0.0)
+        return float(self.protocol.config.protocol.transition_seconds)
+
     def _session_opened(self) -> None:
         assert self.protocol is not None
         self.link = SessionLink(self.protocol, self.clock, self.wall_clock)
+        self.background = BackgroundRuns(self.protocol, self.clock)
         world = self.protocol.config.world
         self.drive.limits = DriveLimits(
             max_vx=float(getattr(world, "max_speed", 0.6)),
@@ -194,6 +206,9 @@ class ConsoleApp(OpeningApp):
             screen = QuestionnaireScreen(step)
         elif isinstance(step, ComparisonStep):
             screen = ComparisonScreen(step)
+        elif isinstance(step, BehaviourWait):  # e.g. resumed where a generation's runs were due
+            record = transition_record(self.protocol, self.protocol.generation)
+            screen = TransitionScreen(record or GenerationSoFar(step.generation - 1, ()), 0.0)
         else:
             screen = SummaryScreen()
         self._show(screen)
@@ -248,8 +263,9 @@ class ConsoleApp(OpeningApp):
             return
         if self.link is not None and isinstance(step, RatingStep):
             self.link.note_rating(step.generation, step.trial, value)
-        if proto.generation != before and proto.history:
-            self._show(TransitionScreen(proto.history[-1], self.transition_s))
+        record = transition_record(proto, before)
+        if record is not None:
+            self._show(TransitionScreen(record, self.transition_seconds))
         else:
             self.show_next()
 
@@ -295,36 +311,6 @@ class ConsoleApp(OpeningApp):
     # What the rating, questionnaire, comparison and ready screens call when they are shown.
     demo_plan_rating = demo_plan_answer = demo_plan_comparison = demo_plan_ready = demo_plan
 
-    async def on_event(self, event: events.Event) -> None:
-        # A participant's key reaches a session screen only once the screen has settled (see
-        # console.input.settle); the experimenter's keys (priority bindings) always do.
-        if isinstance(event, events.Key) and not event.is_forwarded:
-            self._noticed_input()  # the monitor's "time since the participant's last input"
-            if event.key not in EXPERIMENTER_KEYS and not self.admit_participant_input(event.key):
-                return
-        await super().on_event(event)
-
-    def _noticed_input(self) -> None:
-        if self.link is not None:
-            self.link.note_input()
-
-    def admit_participant_input(self, what: str) -> bool:
-        """Whether a key or gamepad button (`what`) arriving now reaches the current screen;
-        a dropped one is journalled as ignored input of the screen's step (each key once per
-        appearance of the screen)."""
-        screen = self.screen
-        if not isinstance(screen, SessionScreen) or screen.admit_key():
-            return True
-        if screen.settle.first_drop_of(what):
-            self.input_ignored(screen.step_id, what, "settle")
-        return False
-
-    def input_ignored(self, step_id: str | None, what: str, reason: str) -> None:
-        """Journal a participant input that was dropped (the protocol's `ignored_input`)."""
-        proto = self.protocol
-        if proto is not None and proto.status == "running":
-            proto.ignore_input(step_id, what, reason)
-
     def frame(self) -> None:
         """One frame: signals, gamepad, scheduled demo actions, then the screen's own frame."""
         if not self.screen_stack:
@@ -339,6 +325,8 @@ class ConsoleApp(OpeningApp):
         self._serve_experimenter()
         if self.desk.aborted:
             return  # the experimenter aborted from the monitor: the console is closing
+        if self.background is not None:
+            self.background.poll()
         if self.protocol is not None and self.protocol.paused:
             return
         if self.scheduled:  # empty but in a demo: no per-frame work then

@@ -19,23 +19,6 @@ BEHAVIOUR_FEATURES: tuple[str, ...] = tuple(
     n for n in FEATURE_NAMES if n not in ("duration_s", "sound_events")
 )
 
-# What a partner model may read of a trial's telemetry: the participant's commands and both
-# robots' poses, as a person's session records them.
-TRACE_COLUMNS = (
-    "t",
-    "human_x",
-    "human_y",
-    "human_yaw",
-    "robot_x",
-    "robot_y",
-    "robot_yaw",
-    "cmd_vx",
-    "cmd_vy",
-    "cmd_yaw_rate",
-    "cmd_sound",
-    "cmd_charge",
-)
-
 
 @dataclass(frozen=True)
 class BehaviourResult:
@@ -51,10 +34,11 @@ class BehaviourResult:
 
 def read_traces(paths: Sequence[str]) -> list[Any]:
     """The partner model's view of the session's played trials (`sim.partners.PartnerTrace`)."""
-    from sim.partners import PartnerTrace
+    from sim.partners import TRACE_COLUMNS, PartnerTrace
 
     traces = []
     for path in paths:
+        # Only what a partner may read: the participant's commands and both robots' poses.
         table = pq.read_table(path, columns=list(TRACE_COLUMNS))
         columns = {n: table.column(n).to_numpy(zero_copy_only=False) for n in TRACE_COLUMNS}
         traces.append(PartnerTrace.from_columns(columns))

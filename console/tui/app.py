@@ -23,6 +23,7 @@ from typing import Any
 from textual.binding import Binding
 from textual.screen import Screen
 
+from console.behaviour.runner import BehaviourRunner, ProcessRunner
 from console.input.drive import DriveLimits, KeyDrive
 from console.input.gamepad import GamepadMapping, GamepadReader
 from console.live.link import SessionLink
@@ -78,7 +79,9 @@ class ConsoleApp(InputGate, OpeningApp):
     gamepad / mapping: a `GamepadReader` (started here, closed at exit) and what its axes and
     buttons do; its events that arrive while a screen is still being built are dropped, so a
     press that ended a trial never also confirms the rating that follows. transition_s: how long
-    the between-generations screen stays. stop: a `console.run.signals.StopRequest`. min_size:
+    the between-generations screen stays at least (None: `protocol.transition_seconds`).
+    behaviour_runner: makes the runner of HMHE's background runs (a separate process).
+    stop: a `console.run.signals.StopRequest`. min_size:
     below this (cols, rows) the too-small notice covers the screen and pauses the session.
     caps: what the terminal shows (`console.render.terminal_caps.detect_caps`; the command line
     detects it, the default is a UTF-8 colour terminal): ASCII gives the app the `-ascii`
@@ -108,6 +111,7 @@ class ConsoleApp(InputGate, OpeningApp):
         gamepad: GamepadReader | None = None,
         mapping: GamepadMapping | None = None,
         transition_s: float | None = None,
+        behaviour_runner: Callable[[], BehaviourRunner] = ProcessRunner,
         stop: StopRequest | None = None,
         min_size: tuple[int, int] = (MIN_COLS, MIN_ROWS),
         caps: TerminalCaps | None = None,
@@ -125,6 +129,7 @@ class ConsoleApp(InputGate, OpeningApp):
         self.fps = fps
         self.gamepad = gamepad
         self.transition_s = transition_s
+        self.behaviour_runner = behaviour_runner
         self.stop_request = stop
         self.drive = KeyDrive(clock=clock)
         self.person = PersonDriver(self.drive, gamepad, mapping or GamepadMapping())
@@ -180,7 +185,7 @@ class ConsoleApp(InputGate, OpeningApp):
     def _session_opened(self) -> None:
         assert self.protocol is not None
         self.link = SessionLink(self.protocol, self.clock, self.wall_clock)
-        self.background = BackgroundRuns(self.protocol, self.clock)
+        self.background = BackgroundRuns(self.protocol, self.clock, self.behaviour_runner)
         world = self.protocol.config.world
         self.drive.limits = DriveLimits(
             max_vx=float(getattr(world, "max_speed", 0.6)),

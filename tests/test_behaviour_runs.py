@@ -1,0 +1,120 @@
+"""HMHE in behaviour space, run headless end to end: the pool's background runs are journalled
+and tabled, estimates and selection use them, and a session stopped while they were due resumes
+to the same tables."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from table_digest import store_digest
+
+from console.behaviour.runner import InlineRunner, ProcessRunner
+from console.config import ExperimentConfig
+from console.protocol import BehaviourRequest
+from console.run.headless import run_session
+from console.run.signals import StopRequest
+from sim import WorldConfig
+
+BEHAVIOUR = ExperimentConfig().with_overrides(
+    {
+        "evolution.pool_size": 8,
+        "evolution.n_rated": 3,
+        "evolution.som_radius": 1,
+        "evolution.som_epochs": 5,
+        "evolution.estimation_space": "behaviour",
+        "evolution.selection_space": "behaviour",
+        "protocol.generations": 3,
+        "protocol.trial_seconds": 3.0,
+        "protocol.min_trial_seconds": 0.0,
+        "questionnaire.every": 0,
+        "behaviour.trial_seconds": 2.0,
+    }
+)
+
+
+def journal(path: Path, kind: str) -> list[dict]:
+    lines = (path / "journal.jsonl").read_text().splitlines()
+    return [r for r in map(json.loads, lines) if r["kind"] == kind]
+
+
+def test_a_behaviour_session_runs_its_pool_and_estimates_from_what_it_saw(tmp_path: Path) -> None:
+    result = run_session(tmp_path, "S01", "hmhe", "keeper", BEHAVIOUR, seed=3)
+    assert result.status == "complete"
+    observed = journal(result.path, "behaviour_observed")
+    assert [r["generation"] for r in observed] == [0, 1, 2]
+    assert observed[0]["traces"] == 0 and observed[1]["traces"] == 3  # gen 0's trials
+    assert observed[1]["partner"]["kind"] == "reactive"
+    behaviour = pd.read_parquet(result.path / "behaviour.parquet")
+    assert len(behaviour) == 3 * 8
+    names = observed[0]["names"]
+    assert np.isfinite(behaviour[names].to_numpy()).all()
+    assert behaviour["duration_s"].isna().all()  # not a feature HMHE uses
+    individuals = pd.read_parquet(result.path / "individuals.parquet")
+    estimated = individuals[individuals["fitness_source"] == "estimated"]
+    # Estimates differ gene to gene (the genome-space estimate is nearly constant).
+    assert estimated.groupby("generation")["fitness"].std().min() > 1e-3
+    merged = behaviour.merge(individuals, on=["generation", "individual"])
+    assert (merged["estimate_sd"].notna() == (merged["fitness_source"] == "estimated")).all()
+
+
+def test_plain_iec_with_the_same_config_runs_nothing_in_the_background(tmp_path: Path) -> None:
+    result = run_session(tmp_path, "S01", "iec", "keeper", BEHAVIOUR, seed=3)
+    assert result.status == "complete"
+    assert journal(result.path, "behaviour_observed") == []
+    assert len(pd.read_parquet(result.path / "behaviour.parquet")) == 0
+    evolution = json.loads((result.path / "session.json").read_text())["config"]["evolution"]
+    assert evolution["estimation_space"] == "genome" or evolution["pool_size"] == 3
+
+
+@pytest.mark.parametrize("stop_after", [3, 4])
+def test_a_session_stopped_while_its_runs_are_due_resumes_to_the_same_tables(
+    tmp_path: Path, stop_after: int
+) -> None:
+    """Stopped after generation 0's last rating (its end waits for the runs) or in the middle
+    of generation 1 (its features in): the resumed session's tables equal the uninterrupted."""
+    whole = run_session(tmp_path / "whole", "S01", "hmhe", "keeper", BEHAVIOUR, seed=3)
+    stop = StopRequest()
+
+    def after(done: int, total: int) -> None:
+        if done == stop_after:
+            stop.set("test")
+
+    cut = run_session(
+        tmp_path / "cut", "S01", "hmhe", "keeper", BEHAVIOUR, seed=3, stop=stop, on_rating=after
+    )
+    assert cut.status == "interrupted"
+    resumed = run_session(tmp_path / "cut", "S01", "hmhe", "keeper", BEHAVIOUR, seed=3, resume=True)
+    assert resumed.status == "complete"
+    a, b = store_digest(tmp_path / "whole"), store_digest(tmp_path / "cut")
+    for table in a:
+        if not table.endswith("events.parquet"):  # the stop and resume are events of their own
+            assert a[table] == b[table], table
+    assert whole.path.name == resumed.path.name
+
+
+def test_a_background_process_sees_what_this_process_sees() -> None:
+    rng = np.random.default_rng(1)
+    request = BehaviourRequest(
+        generation=0,
+        genes=rng.uniform(-1, 1, size=(2, 28)),
+        world_config=WorldConfig(),
+        seconds=1.5,
+        partner="builtin",
+        seeds=((11,), (12,)),
+        traces=(),
+        step_id="g0/behaviour",
+    )
+    inline, process = InlineRunner(), ProcessRunner()
+    try:
+        inline.start(request)
+        process.start(request)
+        here, there = inline.result(), process.result(wait=True)
+    finally:
+        process.close()
+    assert here is not None and there is not None
+    assert here.features == there.features and here.names == there.names
+    assert here.features[0] != here.features[1]

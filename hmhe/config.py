@@ -25,8 +25,9 @@ BOUND_HANDLING = ("reflect", "clip")
 SOM_INITS = ("pca", "random")
 CONDITIONS = ("hmhe", "iec")
 SPACES = ("genome", "behaviour")
-#: Estimators of `hmhe.behaviour.estimate_in_behaviour` (the default first).
-BEHAVIOUR_ESTIMATORS = ("gp", "ridge", "knn", "kernel")
+#: Estimators of `hmhe.behaviour.estimate_in_behaviour`: the default first (chosen by
+#: measurement, see hmhe.behaviour), then in the order they measured.
+BEHAVIOUR_ESTIMATORS = ("ridge", "kernel", "gp", "knn")
 #: The options only HMHE reads; plain IEC runs with their defaults (`for_condition`).
 BEHAVIOUR_OPTIONS = (
     "estimation_space",
@@ -133,7 +134,7 @@ class EvolutionConfig:
     shuffle_presentation: bool = True
     estimation_space: str = "genome"
     selection_space: str = "genome"
-    behaviour_estimator: str = "gp"
+    behaviour_estimator: str = "ridge"
     rating_half_life: float | None = None
 
     def __post_init__(self) -> None:

@@ -29,7 +29,7 @@ class HMHE(EvolutionStrategy):
         c = self.config
         space = self._population
         if c.selection_space == "behaviour" and self._behaviour is not None:
-            space = standardise(self._behaviour)[0]  # each feature counts alike
+            space = standardise(self._behaviour, self._behaviour)[0]  # each feature alike
         return representatives(
             space,
             c.n_rated,

@@ -66,8 +66,10 @@ def test_plain_iec_with_the_same_config_runs_nothing_in_the_background(tmp_path:
     assert result.status == "complete"
     assert journal(result.path, "behaviour_observed") == []
     assert len(pd.read_parquet(result.path / "behaviour.parquet")) == 0
-    evolution = json.loads((result.path / "session.json").read_text())["config"]["evolution"]
-    assert evolution["estimation_space"] == "genome" or evolution["pool_size"] == 3
+    # The strategy that ran is plain IEC: a pool of n_rated, nothing estimated or run.
+    ran = journal(result.path, "session_started")[0]["strategy_state"]["config"]
+    assert ran["pool_size"] == 3
+    assert ran["estimation_space"] == ran["selection_space"] == "genome"
 
 
 @pytest.mark.parametrize("stop_after", [3, 4])

@@ -66,7 +66,7 @@ def test_selection_in_behaviour_waits_for_features_and_spreads_them() -> None:
     f = _features(np.asarray(s.population))
     s.observe_behaviour(f, NAMES)
     picks = s.ask()
-    z = standardise(f)[0]
+    z = standardise(f, f)[0]
     genome = make_strategy("hmhe", EvolutionConfig(selection="maximin"), seed=2)
     genome.tell(np.full(7, 0.5))  # the same second pool, selected over weight vectors
     assert np.array_equal(genome.population, s.population)

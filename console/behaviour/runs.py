@@ -49,10 +49,9 @@ def run_request(
     request: BehaviourRequest, make_world: Callable[[Any, int], Any] | None = None
 ) -> BehaviourResult:
     """Fit the partner, run every gene `len(seeds[i])` times, average the features."""
+    import sim
     from sim.behaviour_run import run_behaviour
     from sim.partners import fit_partner
-
-    import sim
 
     started = time.process_time()
     partner = fit_partner(request.partner, read_traces(request.traces))

@@ -179,6 +179,23 @@ TABLE_SPECIFIC: dict[tuple[str, str], tuple[str, str]] = {
     ("telemetry", "individual"): ("", "pool index of the individual the trial presented"),
     ("sessions", "n_rated"): ("", "configured number of individuals rated per generation"),
     ("slider", "value"): ("prompt scale", "the slider's value after this change"),
+    ("behaviour", "estimate_sd"): (
+        "",
+        "the estimator's uncertainty (SD, rating units) of this gene's estimated fitness; empty "
+        "for a rated gene",
+    ),
+    ("behaviour", "partner"): (
+        "",
+        "the partner model that drove in the background runs: reactive (fitted to the "
+        "participant's trials), replay (their commands played back) or builtin (fixed)",
+    ),
+    ("behaviour", "partner_json"): ("", "the partner model's fitted parameters (JSON)"),
+    ("behaviour", "runs"): ("", "background runs of this gene (its features are their mean)"),
+    ("behaviour", "run_seconds"): ("s", "simulated length of one background run"),
+    ("behaviour", "traces"): (
+        "",
+        "played trials (of earlier generations) the partner model was fitted to",
+    ),
     ("slider", "trial"): ("", "the rated trial (ratings; empty for questionnaire items)"),
     ("slider", "item"): ("", "the questionnaire item (items; empty for ratings)"),
 }

@@ -52,7 +52,6 @@ def behaviour_rows(rec: Any, observed: Mapping[str, Any]) -> list[dict[str, Any]
         "runs": int(observed["runs"]),
         "run_seconds": float(observed["seconds"]),
         "traces": int(observed["traces"]),
-        "cpu_s": optional_float(observed.get("cpu_s")),
     }
     rows = []
     for i, (values, sd) in enumerate(zip(rec.features, rec.estimate_sd, strict=True)):

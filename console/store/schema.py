@@ -40,8 +40,10 @@ behaviour     one row per gene per generation whose pool was run in the backgrou
               of an estimated gene, null for rated ones), partner (the partner model's kind),
               partner_json (its fitted parameters), runs (background runs per gene),
               run_seconds (simulated seconds of each), traces (played trials the partner was
-              fitted to), cpu_s (CPU seconds of the generation's runs), then the features of
-              the runs (mean over runs) in sim.FEATURE_NAMES order, null for those not used.
+              fitted to), then the features of the runs (mean over runs) in
+              sim.FEATURE_NAMES order, null for those not used. (The runs' CPU seconds are a
+              measurement of the machine, in the journal's behaviour_observed records only, so
+              that a resumed session's tables equal an uninterrupted one's.)
 telemetry     see console.store.telemetry.
 """
 
@@ -142,7 +144,6 @@ _BEHAVIOUR_COLUMNS: list[tuple[str, pa.DataType]] = [
     ("runs", pa.int64()),
     ("run_seconds", pa.float64()),
     ("traces", pa.int64()),
-    ("cpu_s", pa.float64()),
 ]
 
 

@@ -13,6 +13,7 @@ import pytest
 from table_digest import store_digest
 
 from console.behaviour.runner import InlineRunner, ProcessRunner
+from console.cli import main
 from console.config import ExperimentConfig
 from console.protocol import BehaviourRequest
 from console.run.headless import run_session
@@ -59,6 +60,16 @@ def test_a_behaviour_session_runs_its_pool_and_estimates_from_what_it_saw(tmp_pa
     assert estimated.groupby("generation")["fitness"].std().min() > 1e-3
     merged = behaviour.merge(individuals, on=["generation", "individual"])
     assert (merged["estimate_sd"].notna() == (merged["fitness_source"] == "estimated")).all()
+    # What the estimator saw goes out with the data, described in the dictionary.
+    out = tmp_path / "out"
+    assert main(["export", str(tmp_path), "--out", str(out), "--format", "csv"]) == 0
+    exported = pd.read_csv(out / "behaviour.csv")
+    assert len(exported) == 3 * 8
+    assert np.allclose(exported[names].to_numpy(), behaviour[names].to_numpy())
+    dictionary = pd.read_csv(out / "data_dictionary.csv")
+    described = dictionary[dictionary["table"] == "behaviour"].set_index("name")
+    assert set(names) | {"partner", "estimate_sd", "runs"} <= set(described.index)
+    assert described.loc["run_seconds", "unit"] == "s"
 
 
 def test_plain_iec_with_the_same_config_runs_nothing_in_the_background(tmp_path: Path) -> None:

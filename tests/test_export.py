@@ -187,8 +187,9 @@ def test_psych_ds_dataset(data: Path, tmp_path: Path) -> None:
     )
     files = sorted((out / "data").iterdir())
     described = {parse_keyword_filename(f.name)["description"] for f in files}
-    # The slider's history exists where a person answered (simulated sessions store none).
-    assert described - {"slider"} == {*TABLES, "telemetry"}
+    # The slider's history exists where a person answered (simulated sessions store none), the
+    # behaviour table's rows where HMHE ran in behaviour space (tests/test_behaviour_runs.py).
+    assert described - {"slider", "behaviour"} == {*TABLES, "telemetry"}
     columns: set[str] = set()
     for f in files:
         keywords = parse_keyword_filename(f.name)

@@ -24,8 +24,8 @@ from console.run.signals import StopRequest
 ROOT = Path(__file__).resolve().parents[1]
 TABLES = ("trials", "individuals", "generations", "questionnaire", "events", "telemetry")
 ARGS = [
-    "--participants", "P01", "--conditions", "hmhe,iec", "--generations", "2",
-    "--trial-seconds", "1.5", "--subject", "socialite", "--seed", "5",
+    "--participants", "P01", "--conditions", "hmhe,iec", "--generations", "3",
+    "--trial-seconds", "2.5", "--subject", "socialite", "--seed", "5",
     "--set", "evolution.pool_size=10", "--set", "evolution.som_epochs=5",
     "--set", "questionnaire.every=1", "--quiet",
 ]  # fmt: skip
@@ -59,10 +59,10 @@ def reference(tmp_path_factory) -> Path:
 def test_simulate_both_conditions_row_counts(reference) -> None:
     t = load_tables(reference)
     by = t["trials"].groupby("condition").size().to_dict()
-    assert by == {"hmhe": 2 * 7, "iec": 2 * 7}
-    assert t["individuals"].groupby("condition").size().to_dict() == {"hmhe": 20, "iec": 14}
-    assert len(t["generations"]) == 4
-    assert len(t["questionnaire"]) == 2 * 2 * 14  # after each of 2 generations, 2 sessions
+    assert by == {"hmhe": 3 * 7, "iec": 3 * 7}
+    assert t["individuals"].groupby("condition").size().to_dict() == {"hmhe": 30, "iec": 21}
+    assert len(t["generations"]) == 6
+    assert len(t["questionnaire"]) == 3 * 2 * 14  # after each of 3 generations, 2 sessions
     assert len(t["telemetry"]) == t["trials"].ticks.sum()
     assert set(t["trials"].ended_by) <= {"participant", "time_limit"}
     assert t["trials"].rating.between(0, 1).all()
@@ -93,7 +93,7 @@ def test_simulated_timestamps_span_the_durations_and_answers_sit_on_the_step(ref
 
 def test_run_session_resume_skips_a_complete_session(reference) -> None:
     result = run_session(reference, "P01", "iec", resume=True)
-    assert result.skipped and result.status == "complete" and result.ratings == 14
+    assert result.skipped and result.status == "complete" and result.ratings == 21
 
 
 def test_existing_sessions_are_refused_without_resume(reference, capsys) -> None:
@@ -131,7 +131,7 @@ def test_bad_arguments_are_one_line_before_anything_is_written(
 
 def test_a_stop_request_interrupts_and_resume_finishes_identically(tmp_path, reference) -> None:
     config = ExperimentConfig().with_overrides(
-        {"protocol.generations": 2, "protocol.trial_seconds": 1.5, "evolution.pool_size": 10,
+        {"protocol.generations": 3, "protocol.trial_seconds": 2.5, "evolution.pool_size": 10,
          "evolution.som_epochs": 5, "questionnaire.every": 1}
     )  # fmt: skip
     stop = StopRequest()
@@ -261,7 +261,7 @@ def test_ctrl_c_during_simulate_exits_130_and_resume_completes(
     import console.run.headless as headless
 
     args = ["simulate", *ARGS, "--data", str(tmp_path)]
-    args[args.index("2")] = "6"  # six generations: long enough to be cut
+    args[args.index("3")] = "6"  # six generations: long enough to be cut
     real_run_session, sent = headless.run_session, []
 
     def run_session(*a, on_rating=None, **kw):

@@ -313,7 +313,7 @@ def test_key_bursts_in_one_packet_confirm_one_thing_each(tmp_path: Path) -> None
         tmux.wait_for("How much did you like")
         time.sleep(0.5)
         tmux("send-keys", "-t", "console", "3", "Enter", "Enter")
-        tmux.wait_for("questionnaire comes next")
+        tmux.wait_for("questionnaire comes in a moment")
         tmux.wait_for("Item 1 of 14", timeout=15)
         time.sleep(0.5)
         tmux("send-keys", "-t", "console", "5", "Enter", "Enter")

@@ -1,0 +1,152 @@
+"""Background behaviour runs (HMHE in behaviour space): do they keep up, and do they slow the
+live world?
+
+1. A generation's runs: the 28 unrated genes of a pool (and the whole pool of 35) run once each
+   against the reactive partner (fitted to two played 60 s trials), at the paper's trial length
+   (about 100 s per evaluation: 120 min / 10 generations / 7 ratings), in this one process on
+   one core, as `console.behaviour.runs.run_request` runs them. Against the participant's
+   rating time of the generation, 7 trials x the trial length: `runs / rating time` must stay
+   below 1 (the runs finish within the generation they are for).
+2. The live world with and without runs beside it: the live loop (a `sim.World` step and an
+   80x24 arena frame rendered from it) unpaced for `--ticks` ticks, timed alternately alone and
+   while a background process (`console.behaviour.runner.ProcessRunner`, niceness 10) runs a
+   pool, `--repeats` times each; the ratio of the median loop rates (with / without) must be at
+   least 0.95. Unpaced is stricter than the console, which steps at 20 Hz and draws at 25 fps:
+   any CPU the background takes from the live process shows here.
+
+    .venv/bin/python bench/bench_behaviour.py              # about 3 min
+    .venv/bin/python bench/bench_behaviour.py --quick      # shorter trials, fewer repeats
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from render_pty import FOOTER_ROWS, HUD_COLS, print_machine  # noqa: E402
+
+from console.behaviour.runner import ProcessRunner  # noqa: E402
+from console.behaviour.runs import run_request  # noqa: E402
+from console.protocol import BehaviourRequest  # noqa: E402
+from console.render.scene import ArenaRenderer  # noqa: E402
+from console.render.scene_model import ArenaGeometry, SceneEffects, SceneStyle  # noqa: E402
+from console.store.telemetry import TelemetryWriter  # noqa: E402
+from sim import GENOME_LENGTH, HumanCommand, World, WorldConfig  # noqa: E402
+from sim.partners import fit_partner  # noqa: E402
+
+TRIALS_PER_GENERATION = 7
+
+
+def played_traces(folder: Path, world: World, genes: np.ndarray) -> tuple[str, ...]:
+    """Two 60 s trials driven by the builtin partner, written as a session's telemetry."""
+    partner = fit_partner("builtin", [])
+    paths = []
+    for k, genome in enumerate(genes[:2]):
+        partner.reset(100 + k)
+        snap = world.reset(genome, trial_seed=100 + k)
+        writer = TelemetryWriter(folder, f"g000-t{k:02d}", {"generation": 0, "trial": k}, 1024)
+        while snap.t < 60.0:
+            snap = world.step(partner.command(snap.participant_view()))
+            writer.append(snap)
+        writer.close()
+        writer.publish()
+        paths.append(str(writer.final))
+    return tuple(paths)
+
+
+def request_for(genes: np.ndarray, seconds: float, traces: tuple[str, ...]) -> BehaviourRequest:
+    return BehaviourRequest(
+        generation=1,
+        genes=genes,
+        world_config=WorldConfig(),
+        seconds=seconds,
+        partner="reactive",
+        seeds=tuple((1000 + i,) for i in range(len(genes))),
+        traces=traces,
+        step_id="g1/behaviour",
+    )
+
+
+def generation_runs(genes: np.ndarray, seconds: float, traces: tuple[str, ...]) -> None:
+    print(f"\n1. a generation's runs at {seconds:.0f} s per run (one process, one core)")
+    rating_time = TRIALS_PER_GENERATION * seconds
+    print("| genes | wall s | CPU s | rating time s | runs / rating time |")
+    print("|---|---|---|---|---|")
+    for n in (28, 35):
+        started = time.perf_counter()
+        result = run_request(request_for(genes[:n], seconds, traces))
+        wall = time.perf_counter() - started
+        print(
+            f"| {n} | {wall:.1f} | {result.cpu_s:.1f} | {rating_time:.0f} | "
+            f"{wall / rating_time:.3f} |"
+        )
+
+
+def live_loop_rate(world: World, renderer: ArenaRenderer, genome: np.ndarray, ticks: int) -> float:
+    """Ticks per second of world step + arena frame, unpaced."""
+    effects = SceneEffects()
+    snap = world.reset(genome, trial_seed=7)
+    command = HumanCommand(vx=0.4, yaw_rate=0.5)
+    started = time.perf_counter()
+    for _ in range(ticks):
+        snap = world.step(command)
+        effects.observe(snap)
+        renderer.render(snap, effects).text_rows()
+    return ticks / (time.perf_counter() - started)
+
+
+def live_with_background(genes: np.ndarray, ticks: int, repeats: int, traces) -> None:
+    print(f"\n2. the live loop (world step + 80x24 arena frame), {ticks} ticks, unpaced")
+    world = World(WorldConfig(), 3)
+    renderer = ArenaRenderer(80 - HUD_COLS, 24 - FOOTER_ROWS - 2, ArenaGeometry(), SceneStyle())
+    runner = ProcessRunner()
+    long_pool = request_for(np.repeat(genes, 4, axis=0), 100.0, traces)  # outlasts the timing
+    alone, beside = [], []
+    try:
+        live_loop_rate(world, renderer, genes[0], ticks // 4)  # warm-up
+        for _ in range(repeats):
+            alone.append(live_loop_rate(world, renderer, genes[0], ticks))
+            runner.start(long_pool)
+            time.sleep(1.0)  # the worker has started and is running physics
+            beside.append(live_loop_rate(world, renderer, genes[0], ticks))
+            runner.close()  # stop the pool's process; the next alone run has the core back
+            time.sleep(0.5)
+    finally:
+        runner.close()
+        world.close()
+    a, b = statistics.median(alone), statistics.median(beside)
+    print("| | median ticks/s | all |")
+    print("|---|---|---|")
+    print(f"| alone | {a:.0f} | {', '.join(f'{x:.0f}' for x in alone)} |")
+    print(f"| with background runs | {b:.0f} | {', '.join(f'{x:.0f}' for x in beside)} |")
+    print(f"ratio with / without: {b / a:.3f} (the console needs 20 ticks/s and 25 frames/s)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--seconds", type=float, default=100.0)
+    parser.add_argument("--ticks", type=int, default=2000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    if args.quick:
+        args.seconds, args.ticks, args.repeats = 20.0, 600, 3
+    print_machine()
+    genes = np.random.default_rng(5).uniform(-1, 1, size=(35, GENOME_LENGTH))
+    with tempfile.TemporaryDirectory() as tmp:
+        with World(WorldConfig(), 1) as world:
+            traces = played_traces(Path(tmp), world, genes)
+        generation_runs(genes, args.seconds, traces)
+        live_with_background(genes, args.ticks, args.repeats, traces)
+
+
+if __name__ == "__main__":
+    main()

@@ -131,3 +131,46 @@ def test_a_background_process_sees_what_this_process_sees() -> None:
     assert here is not None and there is not None
     assert here.features == there.features and here.names == there.names
     assert here.features[0] != here.features[1]
+
+
+SLOW_RUNS = [
+    "--participants", "P01", "--conditions", "hmhe", "--generations", "2",
+    "--trial-seconds", "2", "--subject", "chaser", "--seed", "4", "--quiet",
+    "--set", "evolution.pool_size=8", "--set", "evolution.n_rated=3",
+    "--set", "evolution.som_radius=1", "--set", "evolution.estimation_space=behaviour",
+    "--set", "questionnaire.every=0", "--set", "protocol.min_trial_seconds=0",
+    # Runs long enough (8 genes x 25 s, about 1.5 s of CPU) that a kill lands while they run.
+    "--set", "behaviour.trial_seconds=25",
+]  # fmt: skip
+
+
+@pytest.mark.slow
+def test_a_kill_during_the_background_runs_resumes_to_the_same_tables(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+    import time
+
+    assert main(["simulate", *SLOW_RUNS, "--data", str(tmp_path / "whole")]) == 0
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "console.cli", "simulate", *SLOW_RUNS, "--data", str(cut)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    session = cut / "sessions" / "P01_hmhe"
+    while proc.poll() is None and time.monotonic() < deadline:
+        # Generation 0 rated: its end waits for the runs, which this process runs now.
+        if (session / "journal.jsonl").exists() and len(journal(session, "rating")) == 3:
+            break
+        time.sleep(0.01)
+    time.sleep(0.3)
+    assert proc.poll() is None, "the session ended before the kill"
+    proc.kill()
+    proc.wait(timeout=30)
+    assert journal(session, "behaviour_observed") == []  # killed while the runs ran
+    assert main(["simulate", *SLOW_RUNS, "--data", str(cut), "--resume"]) == 0
+    a, b = store_digest(tmp_path / "whole"), store_digest(cut)
+    assert set(a) == set(b)
+    for table in a:
+        if not table.endswith("events.parquet"):
+            assert a[table] == b[table], table

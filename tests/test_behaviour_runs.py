@@ -174,3 +174,40 @@ def test_a_kill_during_the_background_runs_resumes_to_the_same_tables(tmp_path: 
     for table in a:
         if not table.endswith("events.parquet"):
             assert a[table] == b[table], table
+
+
+class CountingWorld:
+    """A `sim.World` that counts its resets (one per background run)."""
+
+    def __init__(self, config: object, seed: int) -> None:
+        from sim import World
+
+        self.world = World(config, seed)  # type: ignore[arg-type]
+        self.resets = 0
+
+    def reset(self, genome: np.ndarray, trial_seed: int | None = None):  # noqa: ANN201
+        self.resets += 1
+        return self.world.reset(genome, trial_seed=trial_seed)
+
+    def step(self, command):  # noqa: ANN001, ANN201
+        return self.world.step(command)
+
+    def close(self) -> None:
+        self.world.close()
+
+
+def test_each_gene_runs_once_per_seed() -> None:
+    from console.behaviour.runs import run_request
+
+    worlds: list[CountingWorld] = []
+
+    def make(config: object, seed: int) -> CountingWorld:
+        worlds.append(CountingWorld(config, seed))
+        return worlds[-1]
+
+    genes = np.random.default_rng(2).uniform(-1, 1, size=(3, 28))
+    request = BehaviourRequest(
+        0, genes, WorldConfig(), 1.0, "builtin", ((1, 2), (3, 4), (5, 6)), (), "g0/behaviour"
+    )
+    result = run_request(request, make)
+    assert worlds[0].resets == 6 and len(result.features) == 3

@@ -5,6 +5,8 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import sys
+from collections.abc import Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Protocol
 
@@ -43,6 +45,20 @@ class InlineRunner:
         self._request = None
 
 
+@contextlib.contextmanager
+def _stdio_to_devnull() -> Iterator[None]:
+    """Start helper processes with /dev/null as their stdout and stderr: under Textual,
+    `sys.stderr` is the app's capture (no file descriptor, which multiprocessing refuses), and
+    nothing a helper prints may reach the participant's screen."""
+    saved = sys.stdout, sys.stderr
+    with open(os.devnull, "w") as devnull:
+        sys.stdout = sys.stderr = devnull
+        try:
+            yield
+        finally:
+            sys.stdout, sys.stderr = saved
+
+
 def _lower_priority() -> None:
     with contextlib.suppress(OSError):  # not permitted here: run at the same priority
         os.nice(BACKGROUND_NICENESS)
@@ -57,11 +73,12 @@ class ProcessRunner:
         self._future: Future[BehaviourResult] | None = None
 
     def start(self, request: BehaviourRequest) -> None:
-        if self._pool is None:
-            # forkserver: the worker does not inherit the Textual app's threads and files.
-            context = multiprocessing.get_context("forkserver")
-            self._pool = ProcessPoolExecutor(1, mp_context=context, initializer=_lower_priority)
-        self._future = self._pool.submit(run_request, request)
+        with _stdio_to_devnull():  # the processes start here, on the first submit
+            if self._pool is None:
+                # forkserver: the worker does not inherit the Textual app's threads and files.
+                context = multiprocessing.get_context("forkserver")
+                self._pool = ProcessPoolExecutor(1, mp_context=context, initializer=_lower_priority)
+            self._future = self._pool.submit(run_request, request)
 
     def result(self, wait: bool = False) -> BehaviourResult | None:
         future = self._future

@@ -60,13 +60,10 @@ def run_request(
     try:
         rows = []
         for genome, seeds in zip(request.genes, request.seeds, strict=True):
-            runs = [
-                [
-                    run_behaviour(world, genome, partner, request.seconds, s)[n]
-                    for n in BEHAVIOUR_FEATURES
-                ]
-                for s in seeds
-            ]
+            runs = []
+            for seed in seeds:
+                features = run_behaviour(world, genome, partner, request.seconds, seed)
+                runs.append([features[n] for n in BEHAVIOUR_FEATURES])
             rows.append(np.mean(np.asarray(runs, dtype=float), axis=0).tolist())
     finally:
         world.close()

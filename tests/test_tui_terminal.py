@@ -64,15 +64,17 @@ def console_in_tmux(
     after: str,
     options: str = "",
     env: tuple[str, ...] = (),
+    condition: str = "iec",
 ) -> tuple[Tmux, Path]:
-    """`hmhe-console run` of an iec session with `config` in a private tmux server at `size`;
+    """`hmhe-console run` of a session (iec unless told) with `config` in a private tmux server
+    at `size`;
     `after` runs in the pane once the console exits; `options` are more of `run`'s, `env` more
     NAME=value for the pane. Returns the server and the data folder."""
     assert shutil.which("tmux"), "tmux is required (CI installs it)"
     (tmp_path / "console.toml").write_text(config)
     data = tmp_path / "data"
     command = (
-        f"{sys.executable} -m console.cli run --participant {participant} --condition iec "
+        f"{sys.executable} -m console.cli run --participant {participant} --condition {condition} "
         f"--config {tmp_path / 'console.toml'} --data {data} {options}; {after}"
     )
     tmux = Tmux(f"hmhe-test-{participant}-{os.getpid()}")
@@ -332,5 +334,55 @@ def test_key_bursts_in_one_packet_confirm_one_thing_each(tmp_path: Path) -> None
         tmux.wait_for("Abort the session?")
         tmux("send-keys", "-t", "console", "y")
         tmux.wait_for("EXIT=3")
+    finally:
+        tmux("kill-server")
+
+
+BEHAVIOUR_CONFIG = """
+[protocol]
+generations = 1
+trial_seconds = 60.0
+min_trial_seconds = 1.0
+transition_seconds = 2.0
+[evolution]
+pool_size = 8
+n_rated = 2
+som_radius = 1
+estimation_space = "behaviour"
+[questionnaire]
+every = 0
+[behaviour]
+trial_seconds = 3.0
+"""
+
+
+@pytest.mark.slow
+def test_background_runs_in_a_real_terminal(tmp_path: Path) -> None:
+    """HMHE in behaviour space under a real terminal: the pool runs in a helper process while
+    the participant plays (Textual's captured stderr once made that process fail to start),
+    the session ends normally, and the screen never shows anything but the participant's."""
+    tmux, data = console_in_tmux(
+        tmp_path, BEHAVIOUR_CONFIG, "P11", (80, 24), "echo EXIT=$?; sleep 30",
+        env=("LC_ALL=C", "NO_COLOR=1"), condition="hmhe",
+    )  # fmt: skip
+    try:
+        start_first_trial(tmux)
+        for trial in (1, 2):
+            time.sleep(1.5)
+            tmux("send-keys", "-t", "console", "Enter")
+            tmux.wait_for("How much did you like")
+            time.sleep(0.5)
+            tmux("send-keys", "-t", "console", "7", "Enter")
+            if trial == 1:
+                tmux.wait_for("Trial      2/2")
+        tmux.wait_for("The session is over", timeout=60)
+        assert "Traceback" not in tmux.screen()
+        (session,) = (data / "sessions").iterdir()
+        records = [json.loads(line) for line in (session / "journal.jsonl").open()]
+        observed = [r for r in records if r["kind"] == "behaviour_observed"]
+        assert len(observed) == 1 and len(observed[0]["features"]) == 8
+        time.sleep(0.5)
+        tmux("send-keys", "-t", "console", "Enter")
+        tmux.wait_for("EXIT=0")
     finally:
         tmux("kill-server")

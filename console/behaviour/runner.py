@@ -7,10 +7,12 @@ import multiprocessing
 import os
 import sys
 from collections.abc import Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
 from typing import Protocol
 
 from console.behaviour.runs import BehaviourResult, run_request
+from console.errors import ConsoleError
 from console.protocol.steps import BehaviourRequest
 
 #: The background process's niceness: the live world and the screen come first on a busy core.
@@ -65,30 +67,66 @@ def _lower_priority() -> None:
 
 
 class ProcessRunner:
-    """The runs in one worker process of its own (its own pybullet client), started on first
-    use and kept for the session; `close` stops it."""
+    """The runs in one helper process of its own (its own pybullet client), started on first
+    use and kept for the session. Requests and results go through a pipe, in order; `close`
+    ends the process at once (a session that ends mid-runs does not wait for them), and the
+    process ends by itself when the console's end of the pipe closes."""
 
     def __init__(self) -> None:
-        self._pool: ProcessPoolExecutor | None = None
-        self._future: Future[BehaviourResult] | None = None
+        self._process: BaseProcess | None = None
+        self._conn: Connection | None = None
+        self._pending = 0  # requests sent whose result has not been read
 
     def start(self, request: BehaviourRequest) -> None:
-        with _stdio_to_devnull():  # the processes start here, on the first submit
-            if self._pool is None:
-                # forkserver: the worker does not inherit the Textual app's threads and files.
-                context = multiprocessing.get_context("forkserver")
-                self._pool = ProcessPoolExecutor(1, mp_context=context, initializer=_lower_priority)
-            self._future = self._pool.submit(run_request, request)
+        if self._process is None or not self._process.is_alive():
+            self.close()
+            # forkserver: the helper does not inherit the Textual app's threads and files.
+            context = multiprocessing.get_context("forkserver")
+            ours, theirs = context.Pipe()
+            process = context.Process(target=_serve, args=(theirs,), daemon=True)
+            with _stdio_to_devnull():
+                process.start()
+            theirs.close()
+            self._process, self._conn = process, ours
+        assert self._conn is not None
+        self._conn.send(request)
+        self._pending += 1
 
     def result(self, wait: bool = False) -> BehaviourResult | None:
-        future = self._future
-        if future is None or (not wait and not future.done()):
+        conn = self._conn
+        if conn is None or not self._pending or (not wait and not conn.poll()):
             return None
-        self._future = None
-        return future.result()
+        try:
+            kind, value = conn.recv()
+        except EOFError:
+            self.close()
+            raise ConsoleError("the background behaviour runs stopped unexpectedly") from None
+        self._pending -= 1
+        if kind != "ok":
+            raise ConsoleError(f"background behaviour runs failed: {value}")
+        result: BehaviourResult = value
+        return result
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = None
-        self._future = None
+        if self._process is not None:
+            if self._process.is_alive():
+                self._process.terminate()
+            self._process.join(timeout=2)
+        if self._conn is not None:
+            self._conn.close()
+        self._process, self._conn, self._pending = None, None, 0
+
+
+def _serve(conn: Connection) -> None:
+    """The helper process: run each request that arrives, send back its result, until the
+    console's end of the pipe closes."""
+    _lower_priority()
+    while True:
+        try:
+            request = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            conn.send(("ok", run_request(request)))
+        except Exception as exc:  # reported to the console, which says it in one line
+            conn.send(("error", f"{type(exc).__name__}: {exc}"))

@@ -18,6 +18,8 @@ from typing import Any
 GENOME_LENGTH = 28
 
 SELECTION_METHODS = ("som-corners", "random", "maximin", "kmedoids")
+#: Selections that need estimates of the pool, so behaviour space (`hmhe.behaviour_selection`).
+ESTIMATE_SELECTIONS = ("ucb",)
 ESTIMATORS = ("paper", "paper-literal", "idw", "knn", "gaussian", "gp")
 ESTIMATE_SCALES = ("none", "ratings")
 ESTIMATION_POOLS = ("generation", "archive")
@@ -34,6 +36,7 @@ BEHAVIOUR_OPTIONS = (
     "selection_space",
     "behaviour_estimator",
     "rating_half_life",
+    "ucb_kappa",
 )
 
 
@@ -67,7 +70,8 @@ class EvolutionConfig:
         som_init: "pca" (neurons spread on the pool's first two principal components;
             deterministic) or "random" (neurons start on randomly drawn genes).
         selection: how the rated genes are picked: "som-corners" (the paper's), "random",
-            "maximin" (farthest-point), "kmedoids".
+            "maximin" (farthest-point), "kmedoids", or "ucb" (behaviour space only: the best
+            estimates, see `ucb_kappa`).
         estimator: how unrated genes get fitness: "paper", "paper-literal", "idw", "knn",
             "gaussian" (see `hmhe.estimate_fitness`).
         estimation_pool: "generation" (this generation's ratings) or "archive" (every gene ever
@@ -102,6 +106,9 @@ class EvolutionConfig:
         behaviour_estimator: the estimator in behaviour space (`hmhe.behaviour`).
         rating_half_life: in behaviour space, a rating `a` generations old weighs
             0.5 ** (a / half_life) (criteria drift, paper §4); None weighs all alike.
+        ucb_kappa: with selection "ucb" (behaviour space only), the genes rated are those of
+            highest estimate + ucb_kappa * its SD, spread apart (`hmhe.behaviour_selection`);
+            the first generation, with no rating yet, is selected by the SOM.
     """
 
     pool_size: int = 35
@@ -136,6 +143,7 @@ class EvolutionConfig:
     selection_space: str = "genome"
     behaviour_estimator: str = "ridge"
     rating_half_life: float | None = None
+    ucb_kappa: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -183,6 +191,13 @@ class EvolutionConfig:
             f"[{self.gene_low}, {self.gene_high}]",
         )
         _require(self.trust_kappa >= 0, "trust_kappa", f"must be >= 0, got {self.trust_kappa}")
+        _require(self.ucb_kappa >= 0, "ucb_kappa", f"must be >= 0, got {self.ucb_kappa}")
+        _require(
+            self.selection != "ucb" or self.estimation_space == self.selection_space == "behaviour",
+            "selection",
+            '"ucb" needs estimation_space and selection_space "behaviour" (it selects by the '
+            "estimates of the pool's behaviour)",
+        )
         _require(
             self.trust_kappa == 0 or self.estimator == "gp" or self.uses_behaviour,
             "trust_kappa",
@@ -245,7 +260,7 @@ class EvolutionConfig:
 _CHOICES = {
     "bound_handling": BOUND_HANDLING,
     "som_init": SOM_INITS,
-    "selection": SELECTION_METHODS,
+    "selection": SELECTION_METHODS + ESTIMATE_SELECTIONS,
     "estimator": ESTIMATORS,
     "estimation_pool": ESTIMATION_POOLS,
     "estimate_scale": ESTIMATE_SCALES,

@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from hmhe.behaviour import drift_weights, estimate_in_behaviour, standardise
+from hmhe.behaviour_selection import upper_confidence_picks
 from hmhe.config import EvolutionConfig
 from hmhe.estimation import estimate_fitness, rescale_to_ratings
 from hmhe.selection import representatives
@@ -30,10 +31,14 @@ class HMHE(EvolutionStrategy):
         space = self._population
         if c.selection_space == "behaviour" and self._behaviour is not None:
             space = standardise(self._behaviour, self._behaviour)[0]  # each feature alike
+            if c.selection == "ucb" and len(self.behaviour_archive()[1]):
+                mean, sd = self._estimate_in_behaviour(np.zeros(0, int), np.zeros(0), None)
+                picks = upper_confidence_picks(space, mean, sd, c.n_rated, c.ucb_kappa)
+                return picks, np.full(c.pool_size, -1, dtype=np.int64)
         return representatives(
             space,
             c.n_rated,
-            c.selection,
+            "som-corners" if c.selection == "ucb" else c.selection,  # ucb: nothing rated yet
             self._rng(self._generation, _SELECT),
             radius=c.som_radius,
             epochs=c.som_epochs,
@@ -64,9 +69,10 @@ class HMHE(EvolutionStrategy):
         return fitness, sd
 
     def _estimate_in_behaviour(
-        self, rated: np.ndarray, ratings: np.ndarray, unrated: np.ndarray
+        self, rated: np.ndarray, ratings: np.ndarray, unrated: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Estimates from the features of every gene rated so far, old ratings discounted by
+        """Estimates of the pool genes `unrated` (None: all) from the features of every gene
+        rated so far and this generation's `rated`, old ratings discounted by
         `rating_half_life` (the archive is always used: features are comparable across
         generations, weight vectors of different pools are not)."""
         c = self.config
@@ -77,8 +83,9 @@ class HMHE(EvolutionStrategy):
         ages = self._generation - np.concatenate(
             [old_generations, np.full(len(rated), self._generation)]
         )
+        query = self._behaviour if unrated is None else self._behaviour[unrated]
         return estimate_in_behaviour(
-            self._behaviour[unrated],
+            query,
             features,
             all_ratings,
             drift_weights(ages, c.rating_half_life),

@@ -148,3 +148,27 @@ def test_paper_config_and_plain_iec_need_no_features_and_journal_as_before() -> 
 def test_behaviour_runs_are_deterministic() -> None:
     config = EvolutionConfig(estimation_space="behaviour", selection_space="behaviour")
     assert _run(config) == _run(config)
+
+
+def test_ucb_selection_asks_about_the_genes_expected_best_and_spreads_them() -> None:
+    from hmhe.behaviour_selection import upper_confidence_picks
+
+    config = EvolutionConfig(
+        estimation_space="behaviour", selection_space="behaviour", selection="ucb", ucb_kappa=0.0
+    )
+    s = make_strategy("hmhe", config, seed=8)
+    f = _features(np.asarray(s.population))
+    s.observe_behaviour(f, NAMES)
+    s.tell(_liking(f[s.ask()]))  # generation 0: the SOM (nothing rated yet)
+    f = _features(np.asarray(s.population))
+    s.observe_behaviour(f, NAMES)
+    picks = s.ask()
+    liking = _liking(f)
+    # The picks are liked better than the pool is on average (the estimate follows the liking).
+    assert liking[picks].mean() > liking.mean()
+    # Spread: a near-copy of a pick is not picked while farther genes score nearly as well.
+    z = np.array([[0.0, 0.0], [0.01, 0.0], [3.0, 0.0], [0.0, 3.0]])
+    chosen = upper_confidence_picks(z, np.array([0.9, 0.89, 0.5, 0.4]), np.zeros(4), 2, 0.0)
+    assert chosen.tolist() == [0, 2]
+    with pytest.raises(ValueError, match="selection"):
+        EvolutionConfig(selection="ucb")

@@ -238,6 +238,8 @@ class EvolutionConfig:
             }
             if self.estimator != "gp":  # trust needs an uncertainty, which IEC has none of
                 plain["trust_kappa"] = 0.0
+            if self.selection in ESTIMATE_SELECTIONS:  # IEC selects nothing: it rates all
+                plain["selection"] = "som-corners"
             return dataclasses.replace(self, pool_size=self.n_rated, **plain)
         raise ValueError(f"condition: must be one of {', '.join(CONDITIONS)}, got {condition!r}")
 

@@ -138,7 +138,7 @@ def test_paper_config_and_plain_iec_need_no_features_and_journal_as_before() -> 
     assert "features" not in paper.history[0].to_dict()
     assert "estimate_sd" not in paper.history[0].to_dict()
     config = EvolutionConfig(
-        estimation_space="behaviour", selection_space="behaviour", trust_kappa=1.0
+        estimation_space="behaviour", selection_space="behaviour", trust_kappa=1.0, selection="ucb"
     )
     iec = make_strategy("iec", config, seed=7)
     assert iec.config == EvolutionConfig.iec()

@@ -176,10 +176,11 @@ def test_estimate_correlations_per_generation() -> None:
 
 
 @pytest.mark.slow
-def test_the_tuned_config_loads_in_run_simulate_and_sweep(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+@pytest.mark.parametrize("name", ["hmhe-tuned.toml", "hmhe-behaviour.toml"])
+def test_the_shipped_configs_load_in_run_simulate_and_sweep(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str
 ) -> None:
-    path = ROOT / "config" / "hmhe-tuned.toml"
+    path = ROOT / "config" / name
     config = load_config(path)
     assert config.evolution != ExperimentConfig().evolution  # not the paper's method...
     assert ExperimentConfig().evolution.estimator == "paper"  # the default stays the paper's

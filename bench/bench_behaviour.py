@@ -7,12 +7,13 @@ live world?
    one core, as `console.behaviour.runs.run_request` runs them. Against the participant's
    rating time of the generation, 7 trials x the trial length: `runs / rating time` must stay
    below 1 (the runs finish within the generation they are for).
-2. The live world with and without runs beside it: the live loop (a `sim.World` step and an
-   80x24 arena frame rendered from it) unpaced for `--ticks` ticks, timed alternately alone and
-   while a background process (`console.behaviour.runner.ProcessRunner`, niceness 10) runs a
-   pool, `--repeats` times each; the ratio of the median loop rates (with / without) must be at
-   least 0.95. Unpaced is stricter than the console, which steps at 20 Hz and draws at 25 fps:
-   any CPU the background takes from the live process shows here.
+2. The live world with and without runs beside it, alternately alone and while a background
+   process (`console.behaviour.runner.ProcessRunner`, niceness 10) runs a pool, `--repeats`
+   times each: paced as the console runs (the world at 20 ticks/s, an 80x24 arena frame every
+   40 ms): the frame rate achieved and the p95 lateness of a frame, whose ratio (with / without)
+   must be at least 0.95; and unpaced (world step + frame as fast as they go, `--ticks`), a
+   stress bound: any CPU the background takes from the live process shows there, where the
+   console itself leaves most of its core idle.
 
     .venv/bin/python bench/bench_behaviour.py              # about 3 min
     .venv/bin/python bench/bench_behaviour.py --quick      # shorter trials, fewer repeats
@@ -103,25 +104,63 @@ def live_loop_rate(world: World, renderer: ArenaRenderer, genome: np.ndarray, ti
     return ticks / (time.perf_counter() - started)
 
 
+def paced_frame_rate(
+    world: World, renderer: ArenaRenderer, genome: np.ndarray, seconds: float
+) -> tuple[float, float]:
+    """The console's own pace: the world at 20 ticks/s and a frame every 1/25 s, each drawn
+    after the ticks due; (frames per second achieved, p95 lateness of a frame in ms)."""
+    effects = SceneEffects()
+    snap = world.reset(genome, trial_seed=7)
+    command = HumanCommand(vx=0.4, yaw_rate=0.5)
+    frame_dt, tick_dt = 1.0 / 25.0, world.control_dt
+    start = time.perf_counter()
+    frames, ticks, late = 0, 0, []
+    while (now := time.perf_counter()) - start < seconds:
+        due = start + (frames + 1) * frame_dt
+        if now < due:
+            time.sleep(due - now)
+        while ticks * tick_dt <= time.perf_counter() - start:
+            snap = world.step(command)
+            effects.observe(snap)
+            ticks += 1
+        renderer.render(snap, effects).text_rows()
+        late.append(max(0.0, time.perf_counter() - due))
+        frames += 1
+    return frames / (time.perf_counter() - start), 1000 * float(np.percentile(late, 95))
+
+
 def live_with_background(genes: np.ndarray, ticks: int, repeats: int, traces) -> None:
     print(f"\n2. the live loop (world step + 80x24 arena frame), {ticks} ticks, unpaced")
     world = World(WorldConfig(), 3)
     renderer = ArenaRenderer(80 - HUD_COLS, 24 - FOOTER_ROWS - 2, ArenaGeometry(), SceneStyle())
     runner = ProcessRunner()
     long_pool = request_for(np.repeat(genes, 4, axis=0), 100.0, traces)  # outlasts the timing
-    alone, beside = [], []
+    alone, beside, paced_alone, paced_beside = [], [], [], []
     try:
         live_loop_rate(world, renderer, genes[0], ticks // 4)  # warm-up
         for _ in range(repeats):
             alone.append(live_loop_rate(world, renderer, genes[0], ticks))
+            paced_alone.append(paced_frame_rate(world, renderer, genes[0], 4.0))
             runner.start(long_pool)
             time.sleep(1.0)  # the worker has started and is running physics
             beside.append(live_loop_rate(world, renderer, genes[0], ticks))
-            runner.close()  # stop the pool's process; the next alone run has the core back
+            paced_beside.append(paced_frame_rate(world, renderer, genes[0], 4.0))
+            runner.close()  # stop the helper process; the next alone run has the core back
             time.sleep(0.5)
     finally:
         runner.close()
         world.close()
+    fa = statistics.median(f for f, _ in paced_alone)
+    fb = statistics.median(f for f, _ in paced_beside)
+    la = statistics.median(lt for _, lt in paced_alone)
+    lb = statistics.median(lt for _, lt in paced_beside)
+    print("\npaced as the console runs (20 ticks/s, a frame every 40 ms), 4 s each")
+    print("| | frames/s | p95 frame lateness ms |")
+    print("|---|---|---|")
+    print(f"| alone | {fa:.2f} | {la:.2f} |")
+    print(f"| with background runs | {fb:.2f} | {lb:.2f} |")
+    print(f"frame rate ratio with / without: {fb / fa:.3f}")
+    print("\nunpaced (every tick drawn as fast as it goes: a stress bound, not the console)")
     a, b = statistics.median(alone), statistics.median(beside)
     print("| | median ticks/s | all |")
     print("|---|---|---|")

@@ -29,6 +29,7 @@ IEC's) final true score, from the true score of every generation's elites
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -37,7 +38,7 @@ from console.analysis.generations import generation_measures
 from console.analysis.ground_truth import DEFAULT_TRIALS_PER_ELITE, SPREAD_COLUMNS, ground_truth
 from console.analysis.paired import paired_tests
 from console.analysis.ratings_to_reach import elite_trajectory, ratings_to_reach, reach_summary
-from console.store.dataset import Dataset
+from console.store.dataset import Dataset, read_dataset
 
 MEASURES = (
     "final_elite_score",
@@ -170,3 +171,24 @@ def reach_measures(
     if trajectory.empty or not (trajectory["method"] == baseline).any():
         notes.append(f"ratings_to_reach: no session of the baseline method {baseline!r}")
     return ReachMeasures(trajectory, reach, reach_summary(reach), notes)
+
+
+def sweep_study(data_dir: str | Path, sweep: str) -> Dataset:
+    """The sessions of the store at `data_dir` that one sweep name ran (all its specs)."""
+    store = read_dataset(data_dir).select()
+    return store.only(
+        s.session_id
+        for s in store.sessions
+        if isinstance(s.meta.get("sweep"), dict) and s.meta["sweep"].get("sweep") == sweep
+    )
+
+
+def write_tables(tables: dict[str, pd.DataFrame], out: Path, prefix: str) -> None:
+    """Each table as OUT/PREFIX-NAME.csv, and printed as markdown."""
+    from console.analysis.report_text import markdown_table
+    from console.export.writer import write_frame_csv
+
+    for name, frame in tables.items():
+        write_frame_csv(frame, out / f"{prefix}-{name}.csv")
+        print(f"\n### {prefix}: {name}\n")
+        print(markdown_table(frame) if not frame.empty else "(empty)")

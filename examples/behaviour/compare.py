@@ -33,11 +33,11 @@ from console.analysis.method_comparison import (
     method_summary,
     reach_measures,
     session_methods,
+    sweep_study,
+    write_tables,
 )
 from console.analysis.paired import holm
-from console.analysis.report_text import markdown_table
 from console.export.writer import write_frame_csv
-from console.store.dataset import read_dataset
 
 CONTROL = "hmhe no_selection=True"
 PRIMARY = "final_elite_score"
@@ -74,12 +74,7 @@ def main() -> None:
     parser.add_argument("--ratings-to-reach", action="store_true")
     parser.add_argument("--estimate-truth", type=int, default=0)
     args = parser.parse_args()
-    store = read_dataset(args.data).select()
-    study = store.only(
-        s.session_id
-        for s in store.sessions
-        if isinstance(s.meta.get("sweep"), dict) and s.meta["sweep"].get("sweep") == args.sweep
-    )
+    study = sweep_study(args.data, args.sweep)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     measures = method_measures(study, trials_per_elite=args.elite_trials)
@@ -96,10 +91,7 @@ def main() -> None:
         write_frame_csv(reach.trajectory, out / f"{args.sweep}-elite-trajectory.csv")
         tables["ratings-to-reach"] = reach.reach
         tables["ratings-to-reach-summary"] = reach.summary
-    for name, frame in tables.items():
-        write_frame_csv(frame, out / f"{args.sweep}-{name}.csv")
-        print(f"\n### {args.sweep}: {name}\n")
-        print(markdown_table(frame) if not frame.empty else "(empty)")
+    write_tables(tables, out, args.sweep)
 
 
 if __name__ == "__main__":

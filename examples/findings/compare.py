@@ -25,10 +25,10 @@ from console.analysis.method_comparison import (
     method_measures,
     method_summary,
     reach_measures,
+    sweep_study,
+    write_tables,
 )
-from console.analysis.report_text import markdown_table
 from console.export.writer import write_frame_csv
-from console.store.dataset import read_dataset
 
 BASELINES = ("iec no_selection=False", "iec no_selection=True", "hmhe no_selection=True")
 
@@ -45,12 +45,7 @@ def main() -> None:
         help=f"ratings each method needed to reach {BASELINES[0]!r}'s final true score",
     )
     args = parser.parse_args()
-    store = read_dataset(args.data).select()
-    study = store.only(
-        s.session_id
-        for s in store.sessions
-        if isinstance(s.meta.get("sweep"), dict) and s.meta["sweep"].get("sweep") == args.sweep
-    )
+    study = sweep_study(args.data, args.sweep)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     measures = method_measures(study, trials_per_elite=args.elite_trials)
@@ -68,10 +63,7 @@ def main() -> None:
         tables["ratings-to-reach-summary"] = reach.summary
         for note in reach.notes:
             print(f"note: {note}")
-    for name, frame in tables.items():
-        write_frame_csv(frame, out / f"{args.sweep}-{name}.csv")
-        print(f"\n### {args.sweep}: {name}\n")
-        print(markdown_table(frame) if not frame.empty else "(empty)")
+    write_tables(tables, out, args.sweep)
 
 
 if __name__ == "__main__":

@@ -152,9 +152,9 @@ class EvolutionConfig:
         self._check()
 
     def _check(self) -> None:
-        for name in ("pool_size", "n_rated", "som_radius", "som_epochs", "knn_k"):
+        for name, most in _AT_MOST.items():
             value = getattr(self, name)
-            _require(value >= 1, name, f"must be at least 1, got {value}")
+            _require(1 <= value <= most, name, f"must be in 1..{most}, got {value}")
         for name in _POSITIVE:
             value = getattr(self, name)
             _require(value is None or value > 0, name, f"must be > 0, got {value}")
@@ -278,6 +278,10 @@ _OPTIONAL_FLOATS = {
     "gp_noise",
     "rating_half_life",
 }
+# What the method means and a session can run: a radius-12 SOM has 469 neurons, 13 per gene of
+# the default pool, and its kernels grow with the neurons squared (a radius of 200 asks for
+# hundreds of GiB); a pool of 500 is 50 s of background runs a generation.
+_AT_MOST = {"pool_size": 500, "n_rated": 500, "som_radius": 12, "som_epochs": 1000, "knn_k": 500}
 _POSITIVE = (
     "som_sigma_start",
     "som_sigma_end",

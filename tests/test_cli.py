@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 from console.cli import main
 
@@ -49,3 +52,28 @@ def test_a_headless_command_loads_neither_textual_nor_pybullet() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize(
+    "bad", ["protocol.trial_seconds=abc", "protocol.trial_seconds=nan",
+            "protocol.trial_seconds=-5", "protocol.generations=true"],
+)  # fmt: skip
+def test_a_bad_set_value_is_refused_even_where_a_flag_sets_the_same_key(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], bad: str
+) -> None:
+    args = ["simulate", "--participants", "1", "--generations", "1", "--trial-seconds", "1"]
+    assert main([*args, "--set", bad, "--data", str(tmp_path / "d"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {bad.split('=')[0]}: ") and "\n" not in err
+    assert not (tmp_path / "d").exists()
+
+
+def test_quiet_simulate_prints_nothing_when_all_goes_well(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["simulate", "--participants", "1", "--generations", "1", "--trial-seconds", "1"]
+    assert main([*args, "--data", str(tmp_path / "d"), "--quiet"]) == 0
+    out = capsys.readouterr()
+    assert out.out == "" and out.err == ""
+    assert main([*args, "--data", str(tmp_path / "e")]) == 0
+    assert "simulated sessions" in capsys.readouterr().err  # without --quiet: the table

@@ -423,3 +423,19 @@ def test_time_stopped_uses_the_worlds_own_flat_battery_threshold(tmp_path) -> No
 def journal_kind(proto, kind: str) -> list[dict]:
     lines = (proto.session_dir / "journal.jsonl").read_text().splitlines()
     return [r for r in map(json.loads, lines) if r["kind"] == kind]
+
+
+def test_a_resume_keeps_its_own_reason_beside_the_pause_s(tmp_path) -> None:
+    proto, clock = new(tmp_path)
+    proto.pause("monitor: participant needs a break")
+    clock.advance(5.0)
+    proto.resume(note="monitor: resume now")
+    proto.abort("test")
+    events = pd.read_parquet(proto.session_dir / "events.parquet")
+    resume = json.loads(events[events["kind"] == "resume"].iloc[0]["detail"])
+    assert resume == {
+        "reason": "monitor: participant needs a break",
+        "resume_reason": "monitor: resume now",
+    }
+    pause = json.loads(events[events["kind"] == "pause"].iloc[0]["detail"])
+    assert pause == {"reason": "monitor: participant needs a break"}

@@ -93,3 +93,13 @@ def test_som_corners_only_needs_enough_neurons() -> None:
     # n_rated other than 7 is fine as long as the patch has that many neurons
     assert EvolutionConfig(n_rated=10, som_radius=2).n_rated == 10
     assert EvolutionConfig(n_rated=10, som_radius=1, selection="random").n_rated == 10
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("som_radius", 200), ("som_radius", 13), ("pool_size", 501), ("som_epochs", 10**6)],
+)
+def test_sizes_are_bounded_by_what_a_session_can_run(name: str, value: int) -> None:
+    """A radius of 200 once asked numpy for 217 GiB: a one-line refusal instead."""
+    with pytest.raises(ValueError, match=rf"^{name}: must be in 1\.\.\d+, got {value}$"):
+        EvolutionConfig(**{name: value, **({"pool_size": 501} if name == "pool_size" else {})})

@@ -59,7 +59,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--resume", action="store_true", help="continue interrupted sessions, skip complete ones"
     )
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument(
+        "--quiet", action="store_true", help="print nothing but failures (no progress, no table)"
+    )
 
 
 def parse_overrides(pairs: list[str]) -> dict[str, Any]:
@@ -93,6 +95,9 @@ def _jobs(args: argparse.Namespace) -> tuple[list[tuple[str, str]], Any]:
     if len(set(conditions)) != len(conditions):
         raise ConsoleError("--conditions: a condition is repeated")
     overrides = parse_overrides(args.set)
+    # Every --set value is checked as given, before a flag of the same key replaces it: a bad
+    # value is a mistake in the command line even when a flag makes it moot.
+    load_config(args.config, overrides)
     if args.generations is not None:
         overrides["protocol.generations"] = args.generations
     if args.trial_seconds is not None:
@@ -200,7 +205,13 @@ def run(args: argparse.Namespace) -> int:
     if outcome.fatal is not None:
         raise StoreError(outcome.fatal)
     wall = time.perf_counter() - started
-    _summary(console, outcome.results, outcome.failures, wall, stop.reason)
+    if args.quiet:  # nothing but what went wrong
+        for sid, message in outcome.failures:
+            console.print(f"{sid}: {message}", markup=False, highlight=False)
+        if stop:
+            console.print(f"stopped by {stop.reason}, resume with --resume", markup=False)
+    else:
+        _summary(console, outcome.results, outcome.failures, wall, stop.reason)
     if stop:
         return 130
     failed = outcome.failures or any(r.status != "complete" for r in outcome.results)

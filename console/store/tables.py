@@ -189,7 +189,9 @@ class SessionTables:
             record.get("t_trial"),
             record["kind"],
             record.get("paused_s"),
-            {"reason": record.get("reason", "")},
+            # A resume keeps the pause's reason and, when one was given, its own.
+            {"reason": record.get("reason", "")}
+            | ({"resume_reason": record["note"]} if record.get("note") else {}),
             record["at"],
         )
 

@@ -57,3 +57,22 @@ def test_participant_session_resumes_only_in_a_terminal_and_is_left_untouched(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "terminal" in err[0]
     assert (proto.session_dir / "journal.jsonl").read_bytes() == journal
+
+
+def test_a_session_killed_after_its_last_record_resumes_to_nothing_new(tmp_path) -> None:
+    """Killed between journalling session_completed and marking session.json complete: the
+    resume journals nothing (no session_resumed, no second session_completed), marks it
+    complete and leaves the tables as they were."""
+    result = run_session(tmp_path, "S01", "iec", "chaser", CONFIG, seed=2)
+    journal = (result.path / "journal.jsonl").read_bytes()
+    tables = {p.name: pq.read_table(p) for p in result.path.glob("*.parquet")}
+    meta_path = result.path / "session.json"
+    meta = json.loads(meta_path.read_text())
+    meta.update(status="running", ended_at=None)
+    meta_path.write_text(json.dumps(meta))
+    again = run_session(tmp_path, "S01", "iec", "chaser", CONFIG, seed=2, resume=True)
+    assert again.status == "complete"
+    assert (result.path / "journal.jsonl").read_bytes() == journal
+    assert json.loads(meta_path.read_text())["status"] == "complete"
+    for name, table in tables.items():
+        assert pq.read_table(result.path / name).equals(table), name

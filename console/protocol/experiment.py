@@ -118,6 +118,13 @@ class ExperimentProtocol(Interruptions):
                 raise ConsoleError(f"{store.path}: unknown session status {status!r}")
             proto = cls._from_store(store, clock, wall_clock)
             fold_journal(store.records, proto._state, proto._tables, store.path)
+            completed = [r for r in store.records if r["kind"] == "session_completed"]
+            if completed:
+                # Killed after its last record, before session.json said so: a complete
+                # session is final, so nothing is journalled; its files are brought in line.
+                proto._write_tables()
+                store.update_meta(status=STATUS_COMPLETE, ended_at=completed[-1]["at"])
+                return proto
             proto._complete_unfinished()
         except BaseException:
             store.close()

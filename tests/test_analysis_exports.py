@@ -76,11 +76,17 @@ def test_an_export_without_participant_states_says_what_it_could_not_compute(
     import pandas as pd
     from test_export_helpers import simulated_store
 
+    from console.export.formats import write_manifest
+
     store = simulated_store(tmp_path_factory)
     exported = tmp_path / "export"
     assert main(["export", str(store), "--out", str(exported), "--format", "parquet"]) == 0
     sessions = pd.read_parquet(exported / "sessions.parquet")
     sessions.drop(columns=["participant_state_json"]).to_parquet(exported / "sessions.parquet")
+    # Changed after the export: refused, until its manifest says these are its files (as an
+    # export by a version without the column would).
+    assert main(["analyze", str(exported), "--out", str(tmp_path / "o"), "--no-figures"]) == 2
+    write_manifest(exported, "parquet")
     assert main(["analyze", str(exported), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
     report = (tmp_path / "o" / "report.md").read_text()
     assert "final_elite_score NOT computed for 6 sessions" in report

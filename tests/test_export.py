@@ -345,3 +345,23 @@ def test_telemetry_of_sessions_with_different_columns_shares_one_file(tmp_path: 
         assert got.loc[got.session_id == "S2", "cmd_vx"].isna().all()
         assert (got.loc[got.session_id == "S2", "robot_y"] == 0.5).all()
         assert set(got.session_id) == {"S1", "S2"} and got.row_id.is_unique
+
+
+@pytest.mark.parametrize("fmt", ["parquet", "csv", "psych-ds"])
+def test_an_export_that_did_not_finish_is_not_read_as_one(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], fmt: str
+) -> None:
+    """A killed export leaves files but no manifest (it is written last): analyze refuses the
+    folder in one line instead of reporting on part of the data."""
+    out = tmp_path / "out"
+    assert main(["export", str(data), "--out", str(out), "--format", fmt]) == 0
+    manifest = json.loads((out / "export_manifest.json").read_text())
+    assert manifest["format"] == fmt and len(manifest["files"]) >= 5
+    assert load_study(out).sessions  # finished: read back
+    (out / "export_manifest.json").unlink()  # as a kill before the last file leaves it
+    capsys.readouterr()
+    assert main(["analyze", str(out), "--out", str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err
+    assert "an export that did not finish" in err and len(err.strip().splitlines()) == 1
+    assert main(["export", str(data), "--out", str(out), "--format", fmt, "--force"]) == 0
+    assert load_study(out).sessions  # exported again: read back

@@ -6,6 +6,7 @@ The choice lives here, above both, so that neither imports the other in a circle
 
 from __future__ import annotations
 
+import json
 import shutil
 from collections.abc import Mapping
 from pathlib import Path
@@ -16,6 +17,7 @@ from console.export.psychds import write_psychds
 from console.export.writer import (
     FORMATS,
     ExportResult,
+    atomic_path,
     ensure_writable,
     export_tables,
     refuse_non_empty,
@@ -24,13 +26,13 @@ from console.export.writer import (
     write_parquet,
 )
 from console.store.dataset import TABLES, Dataset
-from console.store.export_layout import SIDECARS
+from console.store.export_layout import MANIFEST, SIDECARS, manifest_files
 
 
 def _export_names() -> set[str]:
     """Every name an export of any format writes at the top of its folder."""
     names = {"data_dictionary.csv", "data", "documentation", "dataset_description.json"}
-    names |= {"README.md", *SIDECARS.values()}
+    names |= {"README.md", MANIFEST, *SIDECARS.values()}
     names |= {f"{t}.{ext}" for t in ("sessions", *TABLES) for ext in ("parquet", "csv")}
     return names
 
@@ -92,11 +94,19 @@ def export_study(
         write_psychds(
             chosen, out, telemetry=telemetry, study_id=study_id, result=result, metadata=metadata
         )
-        return result
-    ext = "parquet" if fmt == "parquet" else "csv"
-    write = write_parquet if fmt == "parquet" else write_csv
-    schemas = export_tables(chosen, out, write, lambda t: f"{t}.{ext}", telemetry, result)
-    dictionary_path = out / "data_dictionary.csv"
-    result.dictionary = write_dictionary(dictionary_path, schemas)
-    result.files.append(dictionary_path)
+    else:
+        ext = "parquet" if fmt == "parquet" else "csv"
+        write = write_parquet if fmt == "parquet" else write_csv
+        schemas = export_tables(chosen, out, write, lambda t: f"{t}.{ext}", telemetry, result)
+        dictionary_path = out / "data_dictionary.csv"
+        result.dictionary = write_dictionary(dictionary_path, schemas)
+        result.files.append(dictionary_path)
+    write_manifest(out, fmt)  # last: a folder without it is an export that did not finish
     return result
+
+
+def write_manifest(out: Path, fmt: str) -> None:
+    """The export's manifest (`console.store.export_layout.MANIFEST`): its files and sizes."""
+    text = json.dumps({"format": fmt, "files": manifest_files(out)}, indent=1, sort_keys=True)
+    with atomic_path(out / MANIFEST) as tmp:
+        tmp.write_text(text + "\n", encoding="utf-8")

@@ -31,6 +31,7 @@ from console.store.export_layout import (
     SEED_PREFIX,
     SESSIONS_TABLE,
     SIDECARS,
+    check_manifest,
     parse_keyword_filename,
 )
 from console.store.schema import TABLES as STORE_TABLES
@@ -156,7 +157,15 @@ def _with_json_columns(table: str, frame: pd.DataFrame, sidecar: dict[str, Any])
 
 
 def find_export(folder: Path) -> ExportSource | None:
-    """The source of an export folder, or None when FOLDER is not one."""
+    """The source of an export folder, or None when FOLDER is not one; ConsoleError for an
+    export that did not finish or whose files changed since (`check_manifest`)."""
+    source = _export_source(folder)
+    if source is not None:
+        check_manifest(folder)
+    return source
+
+
+def _export_source(folder: Path) -> ExportSource | None:
     if (folder / "sessions.parquet").is_file():
         files = {
             t: folder / f"{t}.parquet" for t in _EXPORTED if (folder / f"{t}.parquet").is_file()

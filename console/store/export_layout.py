@@ -7,9 +7,13 @@ of the store they came from. Both take the names from here, so the two never dis
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
 
 import pyarrow as pa
+
+from console.errors import ConsoleError
 
 #: Every exported table: the sessions, the store's per-session tables, then telemetry.
 SESSIONS_TABLE = "sessions"
@@ -61,3 +65,36 @@ def parse_keyword_filename(name: str) -> dict[str, str]:
             raise ValueError(f"{pair!r} in {name!r} is not a keyword-value pair")
         out[key] = value
     return out
+
+
+#: Written last by every export: the files it wrote and their sizes. A folder without it (an
+#: export killed part-way) or whose files differ from it is not read as an export.
+MANIFEST = "export_manifest.json"
+
+
+def manifest_files(folder: Path) -> dict[str, int]:
+    """Every file under FOLDER but the manifest and hidden temporary files, with its size."""
+    return {
+        str(p.relative_to(folder)): p.stat().st_size
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and p.name != MANIFEST and not p.name.startswith(".")
+    }
+
+
+def check_manifest(folder: Path) -> None:
+    """ConsoleError unless FOLDER's export finished and its files are the ones it wrote."""
+    path = folder / MANIFEST
+    try:
+        listed = json.loads(path.read_text(encoding="utf-8"))["files"]
+    except FileNotFoundError:
+        raise ConsoleError(
+            f"{folder}: an export that did not finish (no {MANIFEST}); export it again"
+        ) from None
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConsoleError(f"{folder / MANIFEST}: unreadable ({exc})") from None
+    present = manifest_files(folder)
+    for name, size in listed.items():
+        if name not in present:
+            raise ConsoleError(f"{folder}: {name} is missing from the export; export it again")
+        if present[name] != size:
+            raise ConsoleError(f"{folder}: {name} changed since it was exported; export it again")

@@ -365,3 +365,25 @@ def test_an_export_that_did_not_finish_is_not_read_as_one(
     assert "an export that did not finish" in err and len(err.strip().splitlines()) == 1
     assert main(["export", str(data), "--out", str(out), "--format", fmt, "--force"]) == 0
     assert load_study(out).sessions  # exported again: read back
+
+
+def test_an_unreadable_session_json_stops_export_and_analyze_unless_told(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import shutil
+
+    store = tmp_path / "store"
+    shutil.copytree(data, store)
+    broken = sorted((store / "sessions").iterdir())[0]
+    (broken / "session.json").write_text("{ torn")
+    capsys.readouterr()
+    for command in (
+        ["export", "--out", str(tmp_path / "e")],
+        ["analyze", "--out", str(tmp_path / "a")],
+    ):
+        assert main([command[0], str(store), *command[1:]]) == 2
+        err = capsys.readouterr().err.strip()
+        assert str(broken) in err and "--skip-unreadable" in err and "\n" not in err
+    assert not (tmp_path / "e").exists()
+    assert main(["export", str(store), "--out", str(tmp_path / "e"), "--skip-unreadable"]) == 0
+    assert broken.name not in set(load_study(tmp_path / "e").session_frame["session_id"])

@@ -7,9 +7,11 @@ from __future__ import annotations
 import argparse
 
 from console.commands.paths import add_data_and_out
+from console.commands.unreadable import add_skip_unreadable, refuse_unreadable
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_skip_unreadable(parser)
     add_data_and_out(parser)
     parser.add_argument(
         "--include-incomplete",
@@ -63,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
     if args.estimate_truth < 0:
         raise ConsoleError(f"--estimate-truth must be 0 or more, got {args.estimate_truth}")
     study = read_dataset(args.data)  # a store, or an export a collaborator was sent
+    refuse_unreadable(study, args)
     analysis = analyze_study(
         study,
         args.out,

@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 
 from console.commands.paths import add_data_and_out, path_option
+from console.commands.unreadable import add_skip_unreadable, refuse_unreadable
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_skip_unreadable(parser)
     from console.export.writer import FORMATS
 
     add_data_and_out(parser)
@@ -56,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, key):
             metadata[key] = getattr(args, key)
     study = read_dataset(args.data)
+    refuse_unreadable(study, args)
     result = export_study(
         study,
         args.out,

@@ -113,10 +113,14 @@ def read_store(data: Path) -> Dataset:
     entries = [read_entry(folder)] if (folder / META).is_file() else list(scan_folder(folder))
     sessions: list[SessionInfo] = []
     notes: list[str] = []
+    unreadable: list[str] = []
     for entry in entries:
         found = _session_info(entry)
         if isinstance(found, str):
             notes.append(found)
+            unreadable.append(
+                f"{entry.folder}: {found.split(': ', 1)[1].removesuffix(', left out')}"
+            )
         else:
             sessions.append(found)
     if not sessions:
@@ -131,4 +135,4 @@ def read_store(data: Path) -> Dataset:
         seen[s.session_id] = s.path
     for s in sessions:
         notes += _session_notes(s)
-    return Dataset(data, sessions, notes, StoreSource())
+    return Dataset(data, sessions, notes, StoreSource(), unreadable)

@@ -40,12 +40,20 @@ class Dataset:
     """
 
     def __init__(
-        self, root: Path, sessions: Iterable[SessionInfo], notes: list[str], source: Source
+        self,
+        root: Path,
+        sessions: Iterable[SessionInfo],
+        notes: list[str],
+        source: Source,
+        unreadable: Iterable[str] = (),
     ) -> None:
         self.root = root
         self.sessions = sorted(sessions, key=lambda s: s.session_id)
         self.notes = notes
         self.source = source
+        # Why each session folder whose session.json does not read was left out (its condition
+        # is unknown): a command refuses to go on without it unless told (--skip-unreadable).
+        self.unreadable = list(unreadable)
         self._cache: dict[str, pd.DataFrame] = {}
 
     def __len__(self) -> int:
@@ -64,13 +72,13 @@ class Dataset:
 
     def select(self, include_incomplete: bool = False) -> Dataset:
         chosen = self.sessions if include_incomplete else [s for s in self.sessions if s.complete]
-        return Dataset(self.root, chosen, list(self.notes), self.source)
+        return Dataset(self.root, chosen, list(self.notes), self.source, self.unreadable)
 
     def only(self, session_ids: Iterable[str]) -> Dataset:
         """The dataset of these sessions alone (ids not in it are ignored)."""
         wanted = set(session_ids)
         chosen = [s for s in self.sessions if s.session_id in wanted]
-        return Dataset(self.root, chosen, list(self.notes), self.source)
+        return Dataset(self.root, chosen, list(self.notes), self.source, self.unreadable)
 
     def has_table(self, table: str) -> bool:
         return self.source.has_table(table, self.sessions)

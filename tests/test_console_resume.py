@@ -76,3 +76,18 @@ def test_a_session_killed_after_its_last_record_resumes_to_nothing_new(tmp_path)
     assert json.loads(meta_path.read_text())["status"] == "complete"
     for name, table in tables.items():
         assert pq.read_table(result.path / name).equals(table), name
+
+
+def test_every_event_row_has_a_time_within_its_trial(tmp_path) -> None:
+    import pandas as pd
+
+    result = run_session(tmp_path, "S01", "hmhe", "socialite", CONFIG, seed=2)
+    events = pd.read_parquet(result.path / "events.parquet")
+    assert events["at"].notna().all()
+    world = events[events["kind"].isin(["contact", "sound", "charge"])]
+    assert len(world) > 0
+    for (g, k), rows in world.groupby(["generation", "trial"]):
+        trial = events[(events.generation == g) & (events.trial == k)]
+        started = trial.loc[trial.kind == "trial_started", "at"].iloc[0]
+        ended = trial.loc[trial.kind == "trial_ended", "at"].iloc[0]
+        assert ((rows["at"] >= started) & (rows["at"] <= ended)).all()

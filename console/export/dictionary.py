@@ -94,7 +94,11 @@ SHARED: dict[str, tuple[str, str]] = {
     "presentation": ("", "trial number at which the individual was rated (-1: not rated)"),
     "position": ("", "order in which the item was presented, 0-based"),
     "answered_at": ("", "wall-clock time the item was answered (UTC)"),
-    "at": ("", "wall-clock time of the event, UTC (empty for in-trial world events)"),
+    "at": (
+        "",
+        "wall-clock time of the event, UTC; for in-trial world events (contact, sound, charge) "
+        "the trial's start plus their t_trial and the pauses of the trial before them",
+    ),
     "t_trial": ("s", "simulated time into the trial at which the event happened"),
     "kind": (
         "",

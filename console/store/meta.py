@@ -27,6 +27,15 @@ LOCK = ".lock"
 _DEPENDENCIES = ("numpy", "scipy", "pybullet", "pyarrow", "pandas", "textual", "rich")
 
 
+def iso_after(iso: str, seconds: float) -> str:
+    """`iso_time` of the moment `seconds` after the `iso_time` string ISO."""
+    import calendar
+
+    whole, _, frac = iso.rstrip("Z").partition(".")
+    epoch = calendar.timegm(time.strptime(whole, "%Y-%m-%dT%H:%M:%S")) + float(f"0.{frac or 0}")
+    return iso_time(epoch + seconds)
+
+
 def iso_time(epoch: float) -> str:
     """ISO 8601 UTC with milliseconds: 2026-01-31T09:15:02.123Z."""
     whole = int(epoch)

@@ -23,8 +23,9 @@ questionnaire one row per item answer (long format): after_generation (generatio
               (order presented), item, item_text, category, score, rt_s (null when not
               measured), first_move_s, answered_at (timestamp[us, UTC]); only the answers that
               count (an answer replaced by going back is an events row `answer_replaced`).
-events        the session's timeline: at (timestamp[us, UTC]; null for in-trial world
-              events), trial,
+events        the session's timeline, in journal order (a trial's rows when it is rated): at
+              (timestamp[us, UTC]; for in-trial world events the trial's start plus their
+              t_trial and the trial's pauses before them), trial,
               t_trial (simulated seconds into the trial), kind (trial_started, contact, sound,
               charge, trial_ended, rating, rating_retracted (value: the
               rating retracted), generation_completed, questionnaire_completed, pause,

@@ -9,6 +9,7 @@ from typing import Any
 
 import pyarrow as pa
 
+from console.store.meta import iso_after
 from console.store.rows import (
     behaviour_rows,
     category_of,
@@ -113,6 +114,7 @@ class SessionTables:
         self.slider: list[dict[str, Any]] = []  # one per change of a confirmed slider
         self.behaviour: list[dict[str, Any]] = []  # one per gene of a run pool, once told
         self._observed: dict[int, Mapping[str, Any]] = {}  # generation -> behaviour_observed
+        self._paused: dict[tuple[int, int], list[tuple[float | None, float]]] = {}
 
     def apply(self, record: Mapping[str, Any]) -> None:
         """The rows one journal record makes (none for most kinds)."""
@@ -182,7 +184,13 @@ class SessionTables:
         )
 
     def pause_event(self, record: Mapping[str, Any]) -> None:
-        """The events row of a journalled pause or resume (live and on replay alike)."""
+        """The events row of a journalled pause or resume (live and on replay alike); a
+        resume within a trial is kept to time that trial's world events."""
+        if record["kind"] == "resume" and record.get("trial") is not None:
+            key = (int(record["generation"]), int(record["trial"]))
+            self._paused.setdefault(key, []).append(
+                (record.get("t_trial"), float(record.get("paused_s") or 0.0))
+            )
         self.event(
             record["generation"],
             record.get("trial"),
@@ -226,8 +234,13 @@ class SessionTables:
             self._slider_rows(g, "rating", k, None, slider, at)
             return
         self.event(g, k, 0.0, "trial_started", None, None, at=record["started_at"])
+        paused = self._paused.pop((g, k), [])
         for t, kind, value in record["world_events"]:
-            self.event(g, k, t, kind, value, None, at=None)  # timed by t_trial
+            # Timed by t_trial; `at` is the trial's start plus it and the pauses before it in
+            # the trial (their resume records), so that every row has a time.
+            before = sum(s for at_t, s in paused if at_t is not None and at_t <= t)
+            at = iso_after(record["started_at"], t + before)
+            self.event(g, k, t, kind, value, None, at=at)
         self.event(
             g,
             k,

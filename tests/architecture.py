@@ -23,7 +23,7 @@ LAYERS: tuple[frozenset[str], ...] = tuple(
     for layer in (
         {"hmhe", "sim", "questionnaires"},
         {"console.errors"},
-        {"console.ids", "console.seeds", "console.display"},
+        {"console.ids", "console.seeds", "console.display", "console.wording"},
         {"console.config"},
         {"console.store", "console.render"},
         {"console.input", "console.protocol", "console.plan"},

@@ -425,7 +425,7 @@ def test_include_incomplete_counts_what_is_there(tmp_path: Path, capsys) -> None
         main(["analyze", str(study_dir), "--out", str(out), "--include-incomplete", "--no-figures"])
         == 0
     )
-    assert "incomplete sessions INCLUDED: P06-hmhe (interrupted)" in capsys.readouterr().out
+    assert "1 incomplete session INCLUDED: P06-hmhe (interrupted)" in capsys.readouterr().out
     fig6 = pd.read_csv(out / "fig6_diversity.csv")
     hmhe = fig6[(fig6.condition == "hmhe") & (fig6.measure == "rated_gene_sd")]
     # P06 ran two generations of four: n is 6 for those, 5 after

@@ -87,3 +87,11 @@ def test_the_slider_scale_and_track() -> None:
     assert unset == "0 ├────────────┤ 100\nnot set"
     placed = slider_text(20, ("0", "100"), 1.0, ("", 100.0, 0), unicode=False).plain
     assert placed == "0 |------------O 100\n100"
+
+
+def test_counted_nouns_agree_with_their_number() -> None:
+    from console.wording import count
+
+    assert [count(n, "session") for n in (0, 1, 2)] == ["0 sessions", "1 session", "2 sessions"]
+    assert count(1, "incomplete session") == "1 incomplete session"
+    assert count(3, "analysis", "analyses") == "3 analyses"

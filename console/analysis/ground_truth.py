@@ -44,6 +44,7 @@ from console.analysis.aggregate import across_sessions
 from console.analysis.generations import gene_columns
 from console.analysis.paired import TEST_COLUMNS, compare, policy_columns
 from console.store.dataset import Dataset, SessionInfo
+from console.wording import count
 
 TRUTH_MEASURES = ("rated_true_score", "final_elite_score")
 # the spread of the final-elite re-runs: reported beside final_elite_score, not tested
@@ -223,7 +224,7 @@ def rerunnable(
         else:
             ready[sid] = (info[sid], (states or {}).get(sid))
     notes = [
-        f"{what} NOT computed for {len(sids)} sessions ({', '.join(sids)}): {why}; "
+        f"{what} NOT computed for {count(len(sids), 'session')} ({', '.join(sids)}): {why}; "
         "its comparison leaves them out"
         for why, sids in lacking.items()
     ]
@@ -257,8 +258,8 @@ def _elite_scores(
         return {}, []
     if not rerun:
         return {}, [
-            f"final_elite_score not computed for {len(elites)} sessions: the final elites were "
-            "not re-run (--elite-trials 0)"
+            f"final_elite_score not computed for {count(len(elites), 'session')}: the final "
+            "elites were not re-run (--elite-trials 0)"
         ]
     ready, notes = rerunnable(study, list(elites), "final_elite_score")
     scores = {

@@ -9,6 +9,7 @@ import pandas as pd
 from console.analysis.ground_truth import SPREAD_COLUMNS
 from console.analysis.paired import TEST_COLUMNS, policy_text
 from console.analysis.results import Analysis
+from console.wording import count
 
 
 def fmt_value(value: object) -> str:
@@ -81,8 +82,8 @@ def _heading(analysis: Analysis) -> list[str]:
     lines = [
         "# HMHE study analysis",
         "",
-        f"{len(included)} of {len(s)} sessions analysed, "
-        f"{included['participant_id'].nunique()} participants, conditions: "
+        f"{len(included)} of {count(len(s), 'session')} analysed, "
+        f"{count(included['participant_id'].nunique(), 'participant')}, conditions: "
         f"{', '.join(sorted(included['condition'].unique()))}. Sessions: `sessions.csv`. "
         "Every column of every CSV: `analysis_dictionary.csv`.",
         "",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 from console.store.dataset import Dataset
+from console.wording import count
 
 
 def _flatten(config: object, prefix: str = "") -> dict[str, str]:
@@ -42,10 +43,10 @@ def study_notes(study: Dataset, chosen: Dataset, include_incomplete: bool) -> li
     if incomplete:
         listed = ", ".join(f"{s.session_id} ({s.status})" for s in incomplete)
         if include_incomplete:
-            notes.append(f"{len(incomplete)} incomplete sessions INCLUDED: {listed}")
+            notes.append(f"{count(len(incomplete), 'incomplete session')} INCLUDED: {listed}")
         else:
             notes.append(
-                f"{len(incomplete)} incomplete sessions left out: {listed} "
+                f"{count(len(incomplete), 'incomplete session')} left out: {listed} "
                 "(--include-incomplete to analyse them)"
             )
     participants = {s.participant_id for s in chosen.sessions}

@@ -6,6 +6,7 @@ import argparse
 
 from console.commands.paths import add_data_and_out, path_option
 from console.commands.unreadable import add_skip_unreadable, refuse_unreadable
+from console.wording import count
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -71,7 +72,8 @@ def run(args: argparse.Namespace) -> int:
     )
     console = Console()
     console.print(
-        f"exported {result.sessions} sessions as {result.format} to {result.out}", soft_wrap=True
+        f"exported {count(result.sessions, 'session')} as {result.format} to {result.out}",
+        soft_wrap=True,
     )
     table = Table()
     table.add_column("table")
@@ -82,8 +84,8 @@ def run(args: argparse.Namespace) -> int:
     if result.incomplete:
         listed = ", ".join(f"{sid} ({status})" for sid, status in result.incomplete)
         console.print(
-            f"[yellow]note:[/] {len(result.incomplete)} incomplete sessions exported, marked in "
-            f"session_status: {listed}",
+            f"[yellow]note:[/] {count(len(result.incomplete), 'incomplete session')} exported, "
+            f"marked in session_status: {listed}",
             soft_wrap=True,
         )
     for note in result.notes:

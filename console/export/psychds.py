@@ -49,6 +49,7 @@ from console.plan.study_plan import plan_path
 from console.store.dataset import Dataset
 from console.store.export_layout import is_keyword, is_keyword_value
 from console.store.files import make_private_dir
+from console.wording import count
 
 
 def keyword_value(text: str) -> str:
@@ -242,7 +243,8 @@ def _study_summary(study: Dataset, tables: list[str]) -> str:
     return (
         "Interactive Evolutionary Computation of a simulated communication robot's behaviour, "
         "with and without Human-Machine Hybrid Evaluation (HMHE). "
-        f"{len(study.sessions)} sessions of {len(participants)} participants in conditions "
+        f"{count(len(study.sessions), 'session')} of "
+        f"{count(len(participants), 'participant')} in conditions "
         f"{', '.join(conditions)}; session statuses: {', '.join(statuses)} (column "
         "session_status on every row). Tables: "
         + ", ".join(tables)

@@ -324,6 +324,7 @@ _PRELOAD = (
     "console.export",
     "console.analysis",
     "console.plan.study_plan",
+    "console.sweep.local_pool",  # it imports multiprocessing.forkserver, as nobody cannot
     "rich.progress",
     "rich.table",
 )
@@ -509,3 +510,22 @@ def test_a_torn_telemetry_file_is_one_line_then_set_aside_the_session_completes(
     assert main(["resume", str(folder), "--quiet"]) == 0
     assert json.loads((folder / "session.json").read_text())["status"] == "complete"
     assert pq.read_metadata(folder / "trials.parquet").num_rows == 14
+
+
+def test_a_store_folder_of_another_user_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Another user who made DATA/sessions first (any mode) could move sessions out of it:
+    the console refuses the folder, naming it and its owner, and writes nothing."""
+    import os
+
+    from console.cli import main
+
+    (tmp_path / "sessions").mkdir(mode=0o777)
+    me = os.geteuid()
+    monkeypatch.setattr(os, "geteuid", lambda: me + 1)  # the folder is now someone else's
+    args = ["simulate", "--participants", "1", "--generations", "1", "--trial-seconds", "1"]
+    assert main([*args, "--data", str(tmp_path), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert str(tmp_path / "sessions") in err and f"uid {me}" in err and "\n" not in err
+    assert list((tmp_path / "sessions").iterdir()) == []

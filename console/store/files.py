@@ -71,9 +71,31 @@ def make_private_dir(path: Path, *, tighten: bool = True) -> Path:
         refuse_symlink(d)
         os.chmod(d, DIR_MODE, follow_symlinks=False)
     refuse_symlink(path)
-    if tighten and path.is_dir() and (path.lstat().st_mode & 0o077):
-        os.chmod(path, DIR_MODE, follow_symlinks=False)
+    if tighten and path.is_dir():
+        refuse_foreign(path)
+        if path.lstat().st_mode & 0o077:
+            os.chmod(path, DIR_MODE, follow_symlinks=False)
     return path
+
+
+def refuse_foreign(path: Path) -> None:
+    """StoreError unless the running user owns `path`: a store folder another user made (or
+    took) stays theirs whatever its mode, and its owner can move sessions out of it."""
+    owner = path.lstat().st_uid
+    if owner != os.geteuid():
+        raise StoreError(
+            f"{path}: owned by {_user_name(owner)}, not by {_user_name(os.geteuid())} who runs "
+            "the console; a store folder must belong to the user who writes it"
+        )
+
+
+def _user_name(uid: int) -> str:
+    try:
+        import pwd
+
+        return f"{pwd.getpwuid(uid).pw_name} (uid {uid})"
+    except (KeyError, ImportError):
+        return f"uid {uid}"
 
 
 def fsync_dir(path: Path) -> None:

@@ -18,6 +18,7 @@ from console.store.files import (
     fsync_dir,
     make_private_dir,
     os_error_line,
+    refuse_foreign,
     refuse_symlink,
 )
 from console.store.journal import Journal
@@ -70,6 +71,7 @@ class SessionStore:
         except OSError as exc:
             raise StoreError(f"cannot create {os_error_line(exc, path)}") from None
         refuse_symlink(path, " (a session folder)")
+        refuse_foreign(path)
         lock_fd = lock(path)
         try:
             if holds_session(path):

@@ -404,6 +404,18 @@ async def test_next_session_from_the_study_plan(tmp_path: Path) -> None:
         assert isinstance(app.screen, StartScreen)
         assert "resume it" in str(app.screen.query_one("#start-error").render())
 
+    # No participant typed: the plan's next session, as the screen shows it, starts.
+    app = create_app(data_dir=data, clock=clock, world_factory=KinematicWorld)
+    async with app.run_test(size=(80, 24)) as pilot:
+        assert "next: P01" in str(app.screen.query_one("#plan-next").render())
+        app.screen.query_one("#config").value = str(tmp_path / "short.toml")
+        await pilot.click("#next-from-plan")
+        await pilot.pause()
+        assert isinstance(app.screen, ReadyScreen)
+        assert app.protocol.participant_id == "P01"
+        assert app.protocol.condition == plan.orders["P01"][0]
+        await pilot.press("ctrl+x", "y")
+
 
 def test_the_session_list_shows_sessions_of_people_only(tmp_path: Path) -> None:
     import json as _json

@@ -24,6 +24,7 @@ from textual.screen import Screen
 from textual.widgets import Button, Input, OptionList, Select, Static
 from textual.widgets.option_list import Option
 
+from console.plan.progress import plan_progress
 from console.plan.session_list import SessionListing, list_sessions
 from console.plan.study_plan import PLAN
 from console.render.terminal_caps import TerminalCaps
@@ -143,9 +144,24 @@ class StartScreen(Screen[None]):
 
     @on(Button.Pressed, "#next-from-plan")
     def _next_from_plan(self) -> None:
-        participant = self._participant()
+        """The participant typed in, or with none the one the screen shows as the plan's next
+        ("next: P01 hmhe")."""
+        typed = self.query_one("#participant", Input).value.strip()
+        participant = typed or self._plan_next_participant()
         if participant:
             self.post_message(self.NextFromPlan(participant, self._config()))
+
+    def _plan_next_participant(self) -> str:
+        progress = plan_progress(self.data_dir)
+        upcoming = progress.next_session if progress is not None else None
+        if upcoming is None:
+            done = progress is not None
+            self.show_error(
+                "The study plan is done: enter a participant id." if done else
+                "Enter a participant id."
+            )  # fmt: skip
+            return ""
+        return str(upcoming[0])
 
     def _participant(self) -> str:
         """The participant id typed in; empty (and said so) when there is none."""

@@ -26,6 +26,7 @@ from console.tui.screens.ready_screen import ReadyScreen
 from console.tui.screens.summary_screen import SummaryScreen
 from console.tui.screens.transition_screen import TransitionScreen
 from console.tui.screens.trial_screen import TrialScreen
+from console.tui.widgets.slider import FloatSlider
 
 # The defaults a study runs with, over tui_helpers.SHORT (which turns them off for other tests).
 DEFAULTS = {"protocol.settle_seconds": 0.3, "protocol.min_trial_seconds": "auto"}
@@ -131,6 +132,8 @@ async def test_enter_twice_on_a_questionnaire_item_answers_only_that_item(tmp_pa
         await read(app, pilot, clock)
         await burst(app, pilot, "backspace")
         assert app.screen.step.position == 0
+        # Shown at the answer it had (not "not set"), so it can be nudged.
+        assert app.screen.query_one(FloatSlider).value == 50.0
         await read(app, pilot, clock)
         await burst(app, pilot, "8", "enter")
         # The rest, each read for a moment; the last with a burst too.

@@ -24,6 +24,8 @@ class Administration:
     items: tuple[Any, ...]  # in presentation order
     answers: dict[str, float] = field(default_factory=dict)  # in answering order
     visits: int = 0  # items shown so far (answers and goings back): the step's identity
+    # The answer an item had when the participant went back to it (shown again, to nudge).
+    withdrawn: dict[str, float] = field(default_factory=dict)
     # A weighted instrument's pairwise comparisons, asked after its items (NASA-TLX).
     pairs: tuple[tuple[str, str], ...] = ()
     comparisons: dict[tuple[str, str], str] = field(default_factory=dict)
@@ -73,6 +75,7 @@ class Administration:
             items=self.items,
             answers=dict(self.answers),
             step_id=item_step_id(self.generation, self.visits),
+            given=self.withdrawn.get(str(self.items[position].id)),
         )
 
     def back(self) -> tuple[str, float] | None:
@@ -81,7 +84,8 @@ class Administration:
         if not self.answers:
             return None
         item_id = next(reversed(self.answers))
-        return item_id, self.answers.pop(item_id)
+        self.withdrawn[item_id] = value = self.answers.pop(item_id)
+        return item_id, value
 
     def item(self, item_id: str) -> Any:
         return next(i for i in self.items if str(i.id) == item_id)

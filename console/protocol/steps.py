@@ -127,6 +127,7 @@ class QuestionnaireStep:
     items: tuple[Any, ...]  # all items, in presentation order
     answers: Mapping[str, float]  # item id -> score already given
     step_id: str = ""
+    given: float | None = None  # its answer before the participant went back to it
 
     @property
     def n_items(self) -> int:

@@ -46,7 +46,8 @@ class QuestionnaireScreen(SliderScreen):
         self.show_item(self.step)
 
     def show_item(self, step: Any) -> None:
-        """Show `step.item` with a fresh, unset slider."""
+        """Show `step.item` with a fresh slider: unset, or at the answer the item had when
+        the participant went back to it."""
         self.step = step
         item = step.item
         instrument = step.instrument
@@ -71,6 +72,8 @@ class QuestionnaireScreen(SliderScreen):
         slider.decimals = 0 if float(grain).is_integer() else 2
         slider.low_label, slider.high_label = _labels(item)
         slider.clear(self.start_seed())
+        if getattr(step, "given", None) is not None:
+            slider.value = float(step.given)  # gone back to: its answer, to nudge or confirm
         slider.focus()
         self.reset_history()
         self.settle.restart()  # a new item is a new prompt: keys meant for the last one wait

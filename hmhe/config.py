@@ -278,10 +278,16 @@ _OPTIONAL_FLOATS = {
     "gp_noise",
     "rating_half_life",
 }
-# What the method means and a session can run: a radius-12 SOM has 469 neurons, 13 per gene of
+# What the method means and a machine can run: a radius-12 SOM has 469 neurons, 13 per gene of
 # the default pool, and its kernels grow with the neurons squared (a radius of 200 asks for
-# hundreds of GiB); a pool of 500 is 50 s of background runs a generation.
-_AT_MOST = {"pool_size": 500, "n_rated": 500, "som_radius": 12, "som_epochs": 1000, "knn_k": 500}
+# hundreds of GiB); a pool of 10000 still breeds in milliseconds (its SOM in seconds).
+_AT_MOST = {
+    "pool_size": 10_000,
+    "n_rated": 10_000,
+    "som_radius": 12,
+    "som_epochs": 1000,
+    "knn_k": 10_000,
+}
 _POSITIVE = (
     "som_sigma_start",
     "som_sigma_end",

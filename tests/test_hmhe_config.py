@@ -97,9 +97,9 @@ def test_som_corners_only_needs_enough_neurons() -> None:
 
 @pytest.mark.parametrize(
     ("name", "value"),
-    [("som_radius", 200), ("som_radius", 13), ("pool_size", 501), ("som_epochs", 10**6)],
+    [("som_radius", 200), ("som_radius", 13), ("pool_size", 10_001), ("som_epochs", 10**6)],
 )
 def test_sizes_are_bounded_by_what_a_session_can_run(name: str, value: int) -> None:
     """A radius of 200 once asked numpy for 217 GiB: a one-line refusal instead."""
     with pytest.raises(ValueError, match=rf"^{name}: must be in 1\.\.\d+, got {value}$"):
-        EvolutionConfig(**{name: value, **({"pool_size": 501} if name == "pool_size" else {})})
+        EvolutionConfig(**{name: value})

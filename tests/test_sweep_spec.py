@@ -148,7 +148,7 @@ HEAD = '[sweep]\nconditions=["hmhe"]\nsubjects=["approacher"]\nreplicates=1\nsee
         (HEAD + '[grid]\n"evolution.pool_siz" = [14, 35]\n', "evolution.pool_siz"),
         (
             HEAD + '[grid]\n"evolution.pool_size" = [14, -3]\n',
-            "[grid] evolution.pool_size: must be in 1..500, got -3 (in the cell "
+            "[grid] evolution.pool_size: must be in 1..10000, got -3 (in the cell "
             "evolution.pool_size=-3)",
         ),
         (

@@ -31,7 +31,7 @@ class HMHE(EvolutionStrategy):
         space = self._population
         if c.selection_space == "behaviour" and self._behaviour is not None:
             space = standardise(self._behaviour, self._behaviour)[0]  # each feature alike
-            if c.selection == "ucb" and len(self.behaviour_archive()[1]):
+            if c.selection == "ucb" and any(r.features.shape[1] for r in self._history):
                 mean, sd = self._estimate_in_behaviour(np.zeros(0, int), np.zeros(0), None)
                 picks = upper_confidence_picks(space, mean, sd, c.n_rated, c.ucb_kappa)
                 return picks, np.full(c.pool_size, -1, dtype=np.int64)

@@ -183,6 +183,22 @@ def sweep_study(data_dir: str | Path, sweep: str) -> Dataset:
     )
 
 
+def measures_and_summaries(
+    study: Dataset, out: Path, prefix: str, trials_per_elite: int
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """Per-session measures (written as OUT/PREFIX-measures.csv) and their summaries per
+    method and per subject and method, the tables every comparison script starts from."""
+    from console.export.writer import write_frame_csv
+
+    out.mkdir(parents=True, exist_ok=True)
+    measures = method_measures(study, trials_per_elite=trials_per_elite)
+    write_frame_csv(measures, out / f"{prefix}-measures.csv")
+    return measures, {
+        "summary": method_summary(measures),
+        "by-subject": method_summary(measures, ("subject", "method")),
+    }
+
+
 def write_tables(tables: dict[str, pd.DataFrame], out: Path, prefix: str) -> None:
     """Each table as OUT/PREFIX-NAME.csv, and printed as markdown."""
     from console.analysis.report_text import markdown_table

@@ -150,9 +150,7 @@ class ProtocolCore:
         if self._practice_due:
             return self._practice_step()
         if state.behaviour_wait:
-            request = self.behaviour_request()
-            assert request is not None  # behaviour_wait: the features are due
-            return BehaviourWait(self.generation, request, ending=state.generation_rated)
+            return BehaviourWait(self.generation, ending=state.generation_rated)
         return self._trial_step()
 
     def behaviour_request(self) -> BehaviourRequest | None:

@@ -174,10 +174,11 @@ class BehaviourRequest:
 class BehaviourWait:
     """Nothing for the participant to do until the pool's background runs are in: the
     generation's first trial needs them (selection in behaviour space) or its end does
-    (estimation). A front end keeps showing its between-generations screen meanwhile."""
+    (estimation). A front end keeps showing its between-generations screen meanwhile; the runs
+    themselves are `ExperimentProtocol.behaviour_request()`'s (not built here: a waiting screen
+    asks for the next step every frame)."""
 
     generation: int
-    request: BehaviourRequest
     ending: bool = False  # the generation is rated: its end (tell) waits, not its first trial
 
 

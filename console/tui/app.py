@@ -44,7 +44,7 @@ from console.run.schedule import Schedule
 from console.run.signals import StopRequest
 from console.run.trial_run import World
 from console.run.worlds import WorldFactory, WorldKeeper, build_sim_world
-from console.tui.background_runs import BackgroundRuns, GenerationSoFar, transition_record
+from console.tui.background_runs import BackgroundRuns, transition_record, waiting_record
 from console.tui.demo_pilot import DemoPilot
 from console.tui.experimenter_desk import ExperimenterDesk
 from console.tui.input_gate import InputGate
@@ -212,8 +212,7 @@ class ConsoleApp(InputGate, OpeningApp):
         elif isinstance(step, ComparisonStep):
             screen = ComparisonScreen(step)
         elif isinstance(step, BehaviourWait):  # e.g. resumed where a generation's runs were due
-            record = transition_record(self.protocol, self.protocol.generation)
-            screen = TransitionScreen(record or GenerationSoFar(step.generation - 1, ()), 0.0)
+            screen = TransitionScreen(waiting_record(self.protocol, step), 0.0)
         else:
             screen = SummaryScreen()
         self._show(screen)

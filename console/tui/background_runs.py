@@ -55,6 +55,14 @@ class BackgroundRuns:
             self.keeper.close()
 
 
+def waiting_record(protocol: ExperimentProtocol, step: BehaviourWait) -> Any:
+    """What the between-generations screen reports while background runs are awaited: the
+    generation whose end waits for them, or (a first trial waits) the generation told before."""
+    if step.ending or not protocol.history:
+        return GenerationSoFar(step.generation, tuple(protocol.state.ratings))
+    return protocol.history[-1]
+
+
 def transition_record(protocol: ExperimentProtocol, generation_before: int) -> Any:
     """What the between-generations screen reports after a rating, or None when no
     generation ended: the record of the generation just told, or the generation whose end
@@ -63,5 +71,5 @@ def transition_record(protocol: ExperimentProtocol, generation_before: int) -> A
         return protocol.history[-1]
     step = protocol.next_step()
     if isinstance(step, BehaviourWait) and step.ending:
-        return GenerationSoFar(step.generation, tuple(protocol.state.ratings))
+        return waiting_record(protocol, step)
     return None

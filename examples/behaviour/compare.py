@@ -29,8 +29,7 @@ import pandas as pd
 from console.analysis.estimate_accuracy import estimate_accuracy
 from console.analysis.method_comparison import (
     compare_to,
-    method_measures,
-    method_summary,
+    measures_and_summaries,
     reach_measures,
     session_methods,
     sweep_study,
@@ -76,12 +75,8 @@ def main() -> None:
     args = parser.parse_args()
     study = sweep_study(args.data, args.sweep)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    measures = method_measures(study, trials_per_elite=args.elite_trials)
-    write_frame_csv(measures, out / f"{args.sweep}-measures.csv")
-    tables = {
-        "summary": method_summary(measures),
-        "by-subject": method_summary(measures, ("subject", "method")),
+    measures, tables = measures_and_summaries(study, out, args.sweep, args.elite_trials)
+    tables |= {
         "vs-baseline": with_holm(compare_to(measures, args.baseline)),
         "vs-control": with_holm(compare_to(measures, CONTROL)),
         "accuracy": accuracy_by_method(study, args.estimate_truth),

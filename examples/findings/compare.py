@@ -22,8 +22,7 @@ from pathlib import Path
 
 from console.analysis.method_comparison import (
     compare_to,
-    method_measures,
-    method_summary,
+    measures_and_summaries,
     reach_measures,
     sweep_study,
     write_tables,
@@ -47,13 +46,7 @@ def main() -> None:
     args = parser.parse_args()
     study = sweep_study(args.data, args.sweep)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    measures = method_measures(study, trials_per_elite=args.elite_trials)
-    write_frame_csv(measures, out / f"{args.sweep}-measures.csv")
-    tables = {
-        "summary": method_summary(measures),
-        "by-subject": method_summary(measures, ("subject", "method")),
-    }
+    measures, tables = measures_and_summaries(study, out, args.sweep, args.elite_trials)
     for baseline in BASELINES:
         tables[f"vs-{baseline.replace(' ', '_')}"] = compare_to(measures, baseline)
     if args.ratings_to_reach:
